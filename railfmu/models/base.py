@@ -1,0 +1,164 @@
+"""The contract every railfmu model fulfils, so that one FMU adapter and one
+simulation loop serve them all.
+
+A model is FMI-free. It declares
+
+* ``STATES``: its state variables (name, unit, description), in state-vector order;
+* ``INPUTS``: time-varying inputs, in input-vector order, with start values;
+* ``OUTPUTS``: derived outputs (the states are outputs too; the adapter adds them);
+* ``OPTIONS``: modelling switches, each a set of named choices;
+* ``default_parameter_set``: the registry name of the set it uses by default.
+
+and implements ``rhs(t, x, u)`` and ``outputs(t, x, u)``. Parameters come from a
+:class:`~railfmu.parameters.ParameterSet`; initial conditions from the set's
+``<state>_0`` fields where present, else 0, unless given explicitly.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar, Mapping
+
+import numpy as np
+
+from ..errors import IntegrationError, ModelError
+from ..parameters import ParameterSet, get_parameter_set
+from ..parameters.base import nearest
+
+
+@dataclass(frozen=True)
+class Var:
+    """A state, input or output of a model.
+
+    ``start`` is the default of an input (SI). ``feedthrough`` is False for an
+    output that depends on the states only (an FMU then declares no dependency
+    on the inputs).
+    """
+
+    name: str
+    unit: str
+    description: str
+    start: float = 0.0
+    feedthrough: bool = True
+
+
+@dataclass(frozen=True)
+class Option:
+    """A modelling switch with named choices; an FMU exports it as an Integer
+    (index into ``choices``) or, for ``("off", "on")``, a Boolean."""
+
+    name: str
+    description: str
+    choices: tuple[str, ...]
+    default: str
+
+    @property
+    def is_boolean(self) -> bool:
+        return self.choices == ("off", "on")
+
+
+class Model(ABC):
+    """Base class of the FMI-free models."""
+
+    name: ClassVar[str] = "model"
+    STATES: ClassVar[tuple[Var, ...]] = ()
+    INPUTS: ClassVar[tuple[Var, ...]] = ()
+    OUTPUTS: ClassVar[tuple[Var, ...]] = ()
+    OPTIONS: ClassVar[tuple[Option, ...]] = ()
+    default_parameter_set: ClassVar[str] = ""
+    #: Largest |state| that is still physical, per state name (SI); beyond it a run is diverging.
+    STATE_LIMITS: ClassVar[Mapping[str, float]] = {}
+
+    def __init__(self, params: ParameterSet | str | None = None, **options: str):
+        if params is None:
+            params = self.default_parameter_set
+        if isinstance(params, str):
+            params = get_parameter_set(params)
+        self.params: ParameterSet = params
+        self.options: dict[str, str] = self._check_options(options)
+        self._limits = np.array([self.STATE_LIMITS.get(v.name, np.inf) for v in self.STATES])
+        self.setup()
+
+    # ------------------------------------------------------------------ options
+    @classmethod
+    def option(cls, name: str) -> Option:
+        for o in cls.OPTIONS:
+            if o.name == name:
+                return o
+        near = nearest(name, [o.name for o in cls.OPTIONS])
+        raise ModelError(f"model {cls.name!r} has no option {name!r}"
+                         + (f"; did you mean {', '.join(map(repr, near))}?" if near else
+                            f"; options: {', '.join(o.name for o in cls.OPTIONS) or 'none'}"))
+
+    def _check_options(self, given: Mapping[str, str]) -> dict[str, str]:
+        out = {o.name: o.default for o in self.OPTIONS}
+        for k, v in given.items():
+            o = self.option(k)
+            if v not in o.choices:
+                raise ModelError(f"model {self.name!r}: option {k!r} = {v!r} is not one of "
+                                 f"{', '.join(map(repr, o.choices))}")
+            out[k] = v
+        return out
+
+    # ------------------------------------------------------------------ hooks
+    def setup(self) -> None:
+        """Derive whatever the right-hand side needs from ``self.params`` and ``self.options``."""
+
+    @abstractmethod
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Time derivative of the state [SI units per second]."""
+
+    @abstractmethod
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Derived outputs, in ``OUTPUTS`` order."""
+
+    # ------------------------------------------------------------------ helpers
+    @classmethod
+    def state_names(cls) -> list[str]:
+        return [v.name for v in cls.STATES]
+
+    @classmethod
+    def input_names(cls) -> list[str]:
+        return [v.name for v in cls.INPUTS]
+
+    @classmethod
+    def output_names(cls) -> list[str]:
+        return [v.name for v in cls.OUTPUTS]
+
+    def default_inputs(self) -> np.ndarray:
+        """Input vector of the start values (SI)."""
+        return np.array([v.start for v in self.INPUTS], dtype=float)
+
+    def initial_state(self, overrides: Mapping[str, float] | None = None) -> np.ndarray:
+        """Initial state: ``<state>_0`` of the parameter set where present, else 0; then ``overrides``."""
+        names = self.state_names()
+        x0 = np.zeros(len(names))
+        for i, n in enumerate(names):
+            if f"{n}_0" in self.params:
+                x0[i] = self.params[f"{n}_0"]
+        for k, v in (overrides or {}).items():
+            key = k[:-2] if k.endswith("_0") else k
+            if key not in names:
+                near = nearest(key, names)
+                raise ModelError(f"model {self.name!r} has no state {key!r}"
+                                 + (f"; did you mean {', '.join(map(repr, near))}?" if near else ""))
+            if not np.isfinite(v):
+                raise ModelError(f"model {self.name!r}: initial value of {key!r} = {v!r} is not finite")
+            x0[names.index(key)] = float(v)
+        return x0
+
+    def check_state(self, t: float, x: np.ndarray) -> None:
+        """Raise :class:`IntegrationError` if ``x`` is not finite or beyond ``STATE_LIMITS``."""
+        if not np.all(np.isfinite(x)):
+            bad = [n for n, v in zip(self.state_names(), x) if not np.isfinite(v)]
+            raise IntegrationError(
+                f"{self.name}: the simulation diverged at t = {t:.6g} s (non-finite {', '.join(bad[:4])}); "
+                f"reduce the time step or check the parameters", t)
+        over = np.abs(x) > self._limits
+        if np.any(over):
+            i = int(np.argmax(over))
+            n = self.state_names()[i]
+            raise IntegrationError(
+                f"{self.name}: the simulation diverged at t = {t:.6g} s: |{n}| = {abs(x[i]):.4g} exceeds "
+                f"the physical limit {self._limits[i]:.4g} {self.STATES[i].unit}; reduce the time step, "
+                f"lower the speed or check the parameters", t)

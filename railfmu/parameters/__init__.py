@@ -1,0 +1,46 @@
+"""Published parameter sets, each with units, ranges and sources, and their registry.
+
+>>> from railfmu.parameters import get_parameter_set
+>>> ps = get_parameter_set("cheng2012")
+>>> ps["K_px"]      # N/m
+900000.0
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+from ..errors import ParameterError
+from .anyakwo2012 import anyakwo2012_full, anyakwo2012_rig
+from .base import Field, ParameterSet, Range, nearest
+from .cheng2012 import cheng2012
+
+_REGISTRY: dict[str, Callable[[], ParameterSet]] = {
+    "cheng2012": cheng2012,
+    "anyakwo2012_full": anyakwo2012_full,
+    "anyakwo2012_rig": anyakwo2012_rig,
+}
+
+
+def available() -> list[str]:
+    """Names of the parameter sets railfmu ships."""
+    return list(_REGISTRY)
+
+
+def get_parameter_set(name: str) -> ParameterSet:
+    """The parameter set called ``name``.
+
+    Raises
+    ------
+    ParameterError
+        If there is no such set; the message lists the valid names.
+    """
+    try:
+        return _REGISTRY[name]()
+    except KeyError:
+        near = nearest(name, _REGISTRY)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        raise ParameterError(f"unknown parameter set {name!r}{hint}; valid names: {', '.join(_REGISTRY)}") from None
+
+
+__all__ = ["Field", "ParameterSet", "Range", "available", "get_parameter_set",
+           "cheng2012", "anyakwo2012_full", "anyakwo2012_rig"]
