@@ -87,7 +87,11 @@ def check_value(f: Field, value: object, where: str) -> float:
         raise ParameterError(
             f"{where}: parameter {f.name!r} = {value!r} is not a number; "
             f"give a number in {f.unit} within {f.range}") from None
-    if not math.isfinite(x) or not f.range.contains(x):
+    if not math.isfinite(x):
+        raise ParameterError(
+            f"{where}: parameter {f.name!r} = {x!r} is not finite; "
+            f"give a finite value in {f.unit} within {f.range} ({f.description})")
+    if not f.range.contains(x):
         raise ParameterError(
             f"{where}: parameter {f.name!r} = {x!r} {f.unit} is outside its valid range {f.range}; "
             f"give a finite value within {f.range} ({f.description})")

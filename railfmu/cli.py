@@ -1,0 +1,206 @@
+"""The ``railfmu`` command line.
+
+Subcommands: ``params``, ``build``, ``validate``, ``run``, ``sweep``,
+``critical-speed``, ``plot``. Errors that railfmu raises on purpose are printed
+as one line (``railfmu: error: ...``) with exit code 2; anything else is a bug
+and keeps its traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from . import __version__
+from .errors import RailFmuError
+
+
+def _table(rows: Sequence[Sequence[str]], header: Sequence[str], wrap: int = 0) -> str:
+    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    if wrap:
+        widths[-1] = min(widths[-1], wrap)
+    lines = ["  ".join(str(h).ljust(w) for h, w in zip(header, widths)).rstrip(),
+             "  ".join("-" * w for w in widths)]
+    for r in rows:
+        lines.append("  ".join(str(c).ljust(w) for c, w in zip(r, widths)).rstrip())
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- params
+def _cmd_params(args: argparse.Namespace) -> int:
+    from .parameters import available, get_parameter_set
+
+    if args.action == "list":
+        rows = []
+        for n in available():
+            ps = get_parameter_set(n)
+            rows.append((n, str(len(ps)), ps.title))
+        if args.json:
+            print(json.dumps([{"name": r[0], "fields": int(r[1]), "title": r[2]} for r in rows], indent=2))
+        else:
+            print(_table(rows, ("name", "fields", "title")))
+        return 0
+    if not args.name:
+        raise RailFmuError("railfmu params show needs a set name; see 'railfmu params list'")
+    ps = get_parameter_set(args.name)
+    ps = ps.with_overrides(_parse_overrides(args.set))
+    if args.json:
+        print(json.dumps({"name": ps.name, "title": ps.title, "reference": ps.reference,
+                          "derived_from": ps.derived_from,
+                          "fields": [{"name": f.name, "value": f.value, "unit": f.unit, "range": str(f.range),
+                                      "description": f.description, "source": f.source}
+                                     for f in ps.fields.values()]}, indent=2))
+        return 0
+    print(f"{ps.name}: {ps.title}\nreference: {ps.reference}")
+    if ps.derived_from:
+        print(f"derived from: {ps.derived_from}")
+    print("values in SI units\n")
+    print(_table(ps.table(), ("name", "value", "unit", "range", "source")))
+    return 0
+
+
+def _parse_overrides(items: Sequence[str] | None) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for it in items or ():
+        if "=" not in it:
+            raise RailFmuError(f"--set {it!r}: write NAME=VALUE (SI units), e.g. --set K_px=1.8e6")
+        k, v = it.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
+# --------------------------------------------------------------------------- build / validate
+def _cmd_build(args: argparse.Namespace) -> int:
+    from .fmu.build import build_all
+
+    paths = build_all(Path(args.out), names=args.fmu or None)
+    for p in paths:
+        print(p)
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from .fmu.build import validate_all
+
+    problems = validate_all(Path(args.dir))
+    bad = 0
+    for name, probs in problems.items():
+        print(f"{name}: {'OK' if not probs else str(len(probs)) + ' problem(s)'}")
+        for p in probs:
+            print(f"  - {p}")
+        bad += len(probs)
+    if not problems:
+        raise RailFmuError(f"no .fmu files in {args.dir}; build them with 'railfmu build --out {args.dir}'")
+    return 1 if bad else 0
+
+
+# --------------------------------------------------------------------------- later issues
+def _not_yet(what: str):
+    def run(args: argparse.Namespace) -> int:
+        raise RailFmuError(f"'railfmu {what}' is not available in this version yet")
+    return run
+
+
+def _lazy(module: str, func: str, what: str):
+    def run(args: argparse.Namespace) -> int:
+        import importlib
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as e:
+            if e.name and e.name.startswith("railfmu"):
+                return _not_yet(what)(args)
+            raise
+        return getattr(mod, func)(args)
+    return run
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="railfmu",
+        description="Railway bogie dynamics as FMI 2.0 co-simulation FMUs: the Cheng (2012) 12-DOF "
+                    "high-speed bogie and the Anyakwo (2012) bogie on a 1/5 roller rig.")
+    p.add_argument("--version", action="version", version=f"railfmu {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    sp = sub.add_parser("params", help="list the parameter sets or show one with units and sources",
+                        description="List the shipped parameter sets, or show one as a table of "
+                                    "name, value (SI), unit, valid range and source.")
+    sp.add_argument("action", choices=("list", "show"), help="'list' the sets or 'show' one")
+    sp.add_argument("name", nargs="?", help="set name for 'show' (see 'railfmu params list')")
+    sp.add_argument("--set", action="append", metavar="NAME=VALUE",
+                    help="override a value (SI units) before showing; checked against its range")
+    sp.add_argument("--json", action="store_true", help="machine-readable output")
+    sp.set_defaults(func=_cmd_params)
+
+    sp = sub.add_parser("build", help="build the four FMUs",
+                        description="Build Bogie12, RollerRig, TrackCurvature and Earthquake as FMI 2.0 "
+                                    "co-simulation FMUs (pythonfmu).")
+    sp.add_argument("--out", default="build/fmus", help="output directory (default: build/fmus)")
+    sp.add_argument("--fmu", action="append", metavar="NAME", help="build only this FMU (repeatable)")
+    sp.set_defaults(func=_cmd_build)
+
+    sp = sub.add_parser("validate", help="check built FMUs with fmpy's validator",
+                        description="Run fmpy's modelDescription validation on every .fmu in DIR; "
+                                    "exit 1 if any problem is found.")
+    sp.add_argument("dir", nargs="?", default="build/fmus", help="directory of .fmu files (default: build/fmus)")
+    sp.set_defaults(func=_cmd_validate)
+
+    sp = sub.add_parser("run", help="run a scenario through the FMUs",
+                        description="Run one scenario file (TOML, see scenarios/) through the FMUs with the "
+                                    "fmpy-based master; writes a CSV, a JSON summary and figures.")
+    sp.add_argument("scenario", help="scenario file or shipped scenario name")
+    sp.add_argument("--out", default="results", help="output directory (default: results)")
+    sp.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sp.set_defaults(func=_lazy("railfmu.cosim.cli", "cmd_run", "run"))
+
+    sp = sub.add_parser("sweep", help="run a scenario over a grid of speeds and parameters",
+                        description="Run a sweep scenario: every grid point is a run; results are "
+                                    "persisted as they finish so --resume can skip them.")
+    sp.add_argument("scenario", help="scenario file or shipped scenario name")
+    sp.add_argument("--out", default="results", help="output directory (default: results)")
+    sp.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    sp.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed scheduler instead")
+    sp.add_argument("--resume", action="store_true", help="skip runs already finished in --out")
+    sp.add_argument("--reduced", action="store_true", help="run the scenario's reduced grid (for quick checks)")
+    sp.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sp.set_defaults(func=_lazy("railfmu.cosim.cli", "cmd_sweep", "sweep"))
+
+    sp = sub.add_parser("critical-speed", help="linear and nonlinear hunting critical speeds",
+                        description="Critical speeds of the 12-DOF bogie (cheng2012) or the Anyakwo bogie "
+                                    "(full scale on track or rollers, 1/5 rig): linear (eigenvalues) and "
+                                    "nonlinear (time simulation), with the hunting frequency.")
+    sp.add_argument("--model", choices=("bogie12", "roller_rig"), default="roller_rig",
+                    help="which model (default: roller_rig)")
+    sp.add_argument("--params", help="parameter set (default: the model's own)")
+    sp.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter (SI units)")
+    sp.add_argument("--definition", choices=("linear", "nonlinear", "both"), default="linear",
+                    help="which critical speed (default linear; nonlinear takes minutes)")
+    sp.add_argument("--json", action="store_true", help="machine-readable output")
+    sp.set_defaults(func=_lazy("railfmu.analysis.cli", "cmd_critical_speed", "critical-speed"))
+
+    sp = sub.add_parser("plot", help="draw the figures of a results directory",
+                        description="Redraw the figures (time histories, Q/P panels, bifurcation diagrams) "
+                                    "from a results directory written by run or sweep.")
+    sp.add_argument("results", help="results directory")
+    sp.set_defaults(func=_lazy("railfmu.cosim.cli", "cmd_plot", "plot"))
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except RailFmuError as e:
+        print(f"railfmu: error: {e}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as e:
+        print(f"railfmu: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
