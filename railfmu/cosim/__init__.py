@@ -1,0 +1,1 @@
+"""Co-simulation: scenario files, the fmpy-based master, sweeps and their results."""

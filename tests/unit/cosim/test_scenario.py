@@ -1,0 +1,89 @@
+"""Scenario files: parsing, unit conversion and the errors for bad input (messages pinned)."""
+from pathlib import Path
+
+import pytest
+
+from railfmu.cosim.scenario import load_scenario, parse_scenario, quantity
+from railfmu.errors import ScenarioError
+
+BASE = {
+    "scenario": {"name": "t", "stop": 1.0, "step": 0.01},
+    "fmus": {"track": {"fmu": "TrackCurvature"}, "bogie": {"fmu": "Bogie12", "parameters": {"K_px": "1800 kN/m"}}},
+    "inputs": {"bogie.V": "300 km/h"},
+    "connections": [{"from": "track.curvature", "to": "bogie.curvature"}],
+}
+
+
+def make(**patch):
+    import copy
+    d = copy.deepcopy(BASE)
+    for k, v in patch.items():
+        d[k] = v
+    return d
+
+
+def test_values_with_units_become_si():
+    sc = parse_scenario(make())
+    assert sc.inputs["bogie.V"] == pytest.approx(300 / 3.6)
+    assert sc.fmu("bogie").parameters["K_px"] == pytest.approx(1.8e6)
+    assert sc.n_steps == 100 and sc.algorithm == "gauss-seidel"
+    assert quantity("69 deg", "x") == pytest.approx(1.2043, abs=1e-4)
+    assert quantity(5, "x") == 5.0
+
+
+def test_grid_is_cartesian_and_reduced():
+    d = make(sweep={"axis": [
+        {"name": "V", "targets": ["bogie.V"], "values": [100, 200, 300], "unit": "km/h", "reduced": [100, 300]},
+        {"name": "K_px", "targets": "bogie.K_px", "values": ["900 kN/m", "1800 kN/m"]}]})
+    d.pop("inputs")
+    sc = parse_scenario(d)
+    g = sc.grid()
+    assert len(g) == 6 and g[0] == {"V": pytest.approx(100 / 3.6), "K_px": 9e5}
+    assert len(sc.grid(reduced=True)) == 4
+
+
+@pytest.mark.parametrize("patch, msg", [
+    ({"scenario": {"stop": 1.0, "step": 0.01, "stpe": 1}},
+     "scenario: [scenario]: unknown key 'stpe' (did you mean 'stop', 'step'?); valid keys: algorithm, description, "
+     "extrapolate, headline, name, start, step, stop"),
+    ({"scenario": {"stop": 1.0, "step": 0.0}},
+     "scenario: scenario.step = 0.0 s must be > 0 (the communication step)"),
+    ({"scenario": {"stop": 1.0, "step": -0.01}},
+     "scenario: scenario.step = -0.01 s must be > 0 (the communication step)"),
+    ({"scenario": {"stop": 1.0, "step": 0.003}},
+     "scenario: (stop - start)/step = 333.333 is not a whole number of communication steps; choose stop or "
+     "step so that it is"),
+    ({"scenario": {"stop": 1.0, "step": 0.01, "algorithm": "newton"}},
+     "scenario: scenario.algorithm = 'newton'; choose one of gauss-seidel, jacobi"),
+    ({"fmus": {"bogie": {"fmu": "Bogie13"}}},
+     "scenario: fmus.bogie.fmu = 'Bogie13' is neither a built-in FMU (did you mean 'Bogie12'?) "
+     "(Bogie12, RollerRig, TrackCurvature, Earthquake) nor a path to a .fmu file"),
+    ({"fmus": {"bogie": {"fmu": "missing/Nope.fmu"}}},
+     "scenario: fmus.bogie.fmu: file 'missing/Nope.fmu' does not exist"),
+    ({"connections": [{"from": "trak.curvature", "to": "bogie.curvature"}]},
+     "scenario: connections[0].from: unknown FMU instance 'trak' in 'trak.curvature' (did you mean 'track'?); "
+     "instances: track, bogie"),
+    ({"inputs": {"bogie.V": "300 kmh"}},
+     "scenario: inputs.'bogie.V': unknown unit 'kmh' in '300 kmh'; known units:"),
+    ({"inputs": {"bogie.curvature": 0.001}},
+     "scenario: input 'bogie.curvature' is both connected and set in [inputs]; keep one"),
+    ({"wrong": {}}, "scenario: unknown key 'wrong'"),
+])
+def test_bad_scenarios_name_the_key(patch, msg):
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(make(**patch))
+    assert str(e.value).startswith(msg)
+
+
+def test_missing_file_and_unknown_name(tmp_path):
+    with pytest.raises(ScenarioError, match=r"scenario file '.*nope.toml' does not exist; shipped scenarios:"):
+        load_scenario(tmp_path / "nope.toml")
+    with pytest.raises(ScenarioError, match=r"^no scenario 'earthquak_curve'"):
+        load_scenario("earthquak_curve")
+
+
+def test_bad_toml_names_the_file(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[scenario\nstop = 1")
+    with pytest.raises(ScenarioError, match=r"bad.toml: not valid TOML"):
+        load_scenario(p)
