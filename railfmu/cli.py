@@ -181,6 +181,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="machine-readable output")
     sp.set_defaults(func=_lazy("railfmu.analysis.cli", "cmd_critical_speed", "critical-speed"))
 
+    sp = sub.add_parser("export-ssp", help="write a scenario as an SSP system for other FMI tools",
+                        description="Write the scenario's system (FMUs, connections, parameter bindings, the "
+                                    "step as the OSP FixedStepAlgorithm annotation) as SystemStructure.ssd "
+                                    "with the FMUs beside it; libcosim and other SSP tools run it.")
+    sp.add_argument("scenario", help="scenario file or shipped scenario name")
+    sp.add_argument("--out", default=None, help="output directory (default: results/<scenario>_ssp)")
+    sp.set_defaults(func=_lazy("railfmu.cosim.cli", "cmd_export_ssp", "export-ssp"))
+
     sp = sub.add_parser("plot", help="draw the figures of a results directory",
                         description="Redraw the figures (time histories, Q/P panels, bifurcation diagrams) "
                                     "from a results directory written by run or sweep.")

@@ -78,3 +78,13 @@ def cmd_plot(args: argparse.Namespace) -> int:
     for p in made:
         print(p)
     return 0
+
+
+def cmd_export_ssp(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario
+    from .ssp import export_ssp
+
+    sc = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("results") / f"{sc.name}_ssp"
+    print(export_ssp(sc, out))
+    return 0

@@ -39,7 +39,8 @@ def test_params_errors_are_one_line_with_exit_2(capsys, argv, msg):
     assert msg in err and "Traceback" not in err
 
 
-@pytest.mark.parametrize("cmd", ["params", "build", "validate", "run", "sweep", "critical-speed", "plot"])
+@pytest.mark.parametrize("cmd", ["params", "build", "validate", "run", "sweep", "critical-speed", "plot",
+                                 "export-ssp"])
 def test_every_subcommand_has_help(cmd):
     r = subprocess.run([sys.executable, "-m", "railfmu", cmd, "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "usage: railfmu " + cmd in r.stdout
