@@ -1,0 +1,310 @@
+"""Non-linear saturation of the linear (Kalker) creep forces.
+
+Two laws behind one interface. Each takes the linear creep forces of one wheel
+in contact-plane axes, the normal-force magnitude and the friction coefficient,
+and returns the saturated forces and the reduction factor ``alpha``::
+
+    law(Fx, Fy, Mz, N, mu, **ctx) -> (Fx_sat, Fy_sat, Mz_sat, alpha)
+
+``Fx, Fy`` [N] are the linear longitudinal and lateral creep forces, ``Mz``
+[N.m] the linear spin moment, ``N`` [N] the normal-force magnitude (>= 0) and
+``mu`` [-] the friction coefficient. A wheel with ``N <= 0`` has lifted: it
+carries no creep force and ``alpha = 0`` (the value, not an error, because
+penalty contact can legitimately report zero or slightly negative load during
+wheel lift).
+
+* ``heuristic``: Johnson-Vermeulen cubic as used by Shen, Hedrick & Elkins
+  (1983) and by Cheng et al. (2012), eqs. (9), (14), (15). Per wheel
+  (:func:`saturate_heuristic`) or with one factor per wheelset at the mean
+  ``beta`` of its two wheels (:func:`saturate_heuristic_pair`, Cheng's choice).
+* ``polach``: Polach (1999), the closed-form Coulomb-limited law for the
+  translational creep force (:func:`polach`).
+
+The per-wheel functions are plain ``math``/float code: they sit inside the
+models' right-hand sides.
+
+References
+----------
+Z. Y. Shen, J. K. Hedrick, J. A. Elkins, "A comparison of alternative creep
+force models for rail vehicle dynamic analysis", Proc. 8th IAVSD Symposium,
+Vehicle System Dynamics 12 (1983) 79-82.
+
+C.-H. Cheng, C.-T. Chen, S.-C. Yang, "Derailment analysis of high-speed railway
+vehicle bogies", Applied Mechanics and Materials 110-116 (2012) 186-195,
+eqs. (9), (14), (15).
+
+O. Polach, "A fast wheel-rail forces calculation computer code", Vehicle
+System Dynamics 33 Suppl. (1999) 728-739.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable, Protocol
+
+from ._checks import bad
+
+#: ``beta`` above which the heuristic law is fully saturated (Cheng eq. 14).
+BETA_SATURATION = 3.0
+
+_INF = math.inf
+_isfinite = math.isfinite
+
+
+def heuristic_alpha(beta: float) -> float:
+    """Reduction factor of the heuristic saturation law (Cheng eq. 14).
+
+    Parameters
+    ----------
+    beta : float
+        Ratio of the linear tangential force magnitude to the Coulomb limit,
+        ``sqrt(Fx^2 + Fy^2)/(mu*N)`` [-], ``>= 0``.
+
+    Returns
+    -------
+    float
+        ``alpha = 1 - beta/3 + beta^2/27`` for ``beta <= 3`` (that is
+        ``(1/beta)(beta - beta^2/3 + beta^3/27)``, continued to 1 at 0) and
+        ``1/beta`` above. ``alpha*beta = 1 - (1 - beta/3)^3 <= 1`` below 3, so
+        the saturated force never exceeds ``mu*N``; ``alpha*beta`` is C1 at 3.
+
+    References
+    ----------
+    Cheng et al. (2012), eq. (14); Shen, Hedrick & Elkins (1983).
+    """
+    if not (beta >= 0.0):  # also catches NaN
+        raise bad("heuristic_alpha", "beta", beta, "1", "is negative or NaN; it must be >= 0",
+                  "pass beta = |F_linear|/(mu*N) >= 0")
+    if beta <= BETA_SATURATION:
+        return 1.0 - beta / 3.0 + beta * beta / 27.0
+    return 1.0 / beta
+
+
+def _check_forces(func: str, Fx: float, Fy: float, Mz: float, N: float, mu: float) -> None:
+    if not (_isfinite(Fx) and _isfinite(Fy) and _isfinite(Mz)):
+        for name, v, u in (("Fx", Fx, "N"), ("Fy", Fy, "N"), ("Mz", Mz, "N.m")):
+            if not _isfinite(v):
+                raise bad(func, name, v, u, "is not a finite number",
+                          "check the creepages (V > 0?) and the creep coefficients")
+    if N != N or N == _INF:
+        raise bad(func, "N", N, "N", "is not a finite number", "pass the wheel's normal-force magnitude in N")
+    if not (mu > 0.0) or mu == _INF:
+        raise bad(func, "mu", mu, "1", "is not a finite friction coefficient > 0",
+                  "pass mu > 0 (use a large finite mu for the linear limit)")
+
+
+def saturate_heuristic(Fx: float, Fy: float, Mz: float, N: float, mu: float,
+                       **ctx: object) -> tuple[float, float, float, float]:
+    """Heuristic saturation of one wheel's linear creep forces (Cheng eqs. 9, 14, 15).
+
+    Parameters
+    ----------
+    Fx, Fy : float
+        Linear longitudinal and lateral creep forces [N] (contact-plane axes).
+    Mz : float
+        Linear spin moment [N.m].
+    N : float
+        Normal-force magnitude [N]; ``N <= 0`` means the wheel has lifted.
+    mu : float
+        Friction coefficient [-], ``> 0``.
+    **ctx
+        Ignored; accepted so that every law has the same signature.
+
+    Returns
+    -------
+    (Fx, Fy, Mz, alpha) : tuple of float
+        Saturated forces [N, N, N.m] and the factor ``alpha`` [-] that scaled
+        all three; ``(0, 0, 0, 0)`` for a lifted wheel.
+
+    Raises
+    ------
+    ModelError
+        For a NaN or infinite force, a NaN normal force, or ``mu <= 0``.
+
+    References
+    ----------
+    Cheng et al. (2012), eqs. (9a-c), (14), (15); Shen, Hedrick & Elkins (1983).
+    """
+    _check_forces("saturate_heuristic", Fx, Fy, Mz, N, mu)
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    beta = math.sqrt(Fx * Fx + Fy * Fy) / (mu * N)
+    if beta <= BETA_SATURATION:
+        alpha = 1.0 - beta / 3.0 + beta * beta / 27.0
+    else:
+        alpha = 1.0 / beta
+    return alpha * Fx, alpha * Fy, alpha * Mz, alpha
+
+
+def saturate_heuristic_pair(FxL: float, FyL: float, MzL: float, NL: float,
+                            FxR: float, FyR: float, MzR: float, NR: float, mu: float
+                            ) -> tuple[float, float, float, float, float, float, float, float]:
+    """Wheelset-averaged heuristic saturation (Cheng's choice, model_spec.md 0.4).
+
+    Both wheels are scaled by ``alpha(beta_i)`` with ``beta_i = (beta_L + beta_R)/2``.
+    A lifted wheel (``N <= 0``) carries no force and gets ``alpha = 0``; the
+    other wheel is then saturated on its own ``beta`` (an average with a wheel
+    that has no Coulomb limit is undefined).
+
+    Parameters
+    ----------
+    FxL, FyL, MzL, NL : float
+        Left wheel: linear creep forces [N], spin moment [N.m], normal force [N].
+    FxR, FyR, MzR, NR : float
+        Right wheel, likewise.
+    mu : float
+        Friction coefficient [-], ``> 0``.
+
+    Returns
+    -------
+    (FxL, FyL, MzL, FxR, FyR, MzR, alphaL, alphaR) : tuple of float
+        Saturated forces and moments and the factors applied to each wheel
+        (equal unless a wheel has lifted).
+
+    Notes
+    -----
+    Under load transfer the wheel with the larger ``beta`` can exceed
+    ``mu*N`` with this variant; that is why the per-wheel law is the default
+    of the models (model_spec.md 0.4).
+
+    References
+    ----------
+    Cheng et al. (2012), eqs. (14), (15); Lee & Cheng, J. Vib. Acoust. 127 (2005) 324.
+    """
+    _check_forces("saturate_heuristic_pair", FxL, FyL, MzL, NL, mu)
+    _check_forces("saturate_heuristic_pair", FxR, FyR, MzR, NR, mu)
+    liftL = NL <= 0.0
+    liftR = NR <= 0.0
+    if liftL and liftR:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if liftL or liftR:
+        if liftL:
+            FxR, FyR, MzR, aR = saturate_heuristic(FxR, FyR, MzR, NR, mu)
+            return 0.0, 0.0, 0.0, FxR, FyR, MzR, 0.0, aR
+        FxL, FyL, MzL, aL = saturate_heuristic(FxL, FyL, MzL, NL, mu)
+        return FxL, FyL, MzL, 0.0, 0.0, 0.0, aL, 0.0
+    beta = 0.5 * (math.sqrt(FxL * FxL + FyL * FyL) / (mu * NL) + math.sqrt(FxR * FxR + FyR * FyR) / (mu * NR))
+    if beta <= BETA_SATURATION:
+        a = 1.0 - beta / 3.0 + beta * beta / 27.0
+    else:
+        a = 1.0 / beta
+    return a * FxL, a * FyL, a * MzL, a * FxR, a * FyR, a * MzR, a, a
+
+
+def polach_ratio(beta: float) -> float:
+    """Polach's (1999) ratio of the saturated to the linear force, as a function of ``beta``.
+
+    With the gradient of tangential stress ``eps`` of Polach (1999) written
+    through the linear (Kalker) force, ``eps = (pi/4)*beta``, the law
+    ``F = (2 mu N/pi) (eps/(1 + eps^2) + arctan(eps))`` becomes
+    ``F = alpha*F_linear`` with ``alpha = (2/(pi*beta)) (eps/(1+eps^2) + arctan eps)``.
+
+    Parameters
+    ----------
+    beta : float
+        ``|F_linear|/(mu*N)`` [-], ``>= 0``.
+
+    Returns
+    -------
+    float
+        ``alpha`` in (0, 1]; 1 at ``beta = 0``; ``alpha*beta < 1`` for every beta.
+
+    References
+    ----------
+    O. Polach, Vehicle System Dynamics 33 Suppl. (1999) 728-739, eqs. (9)-(13).
+    """
+    if not (beta >= 0.0):
+        raise bad("polach_ratio", "beta", beta, "1", "is negative or NaN; it must be >= 0",
+                  "pass beta = |F_linear|/(mu*N) >= 0")
+    eps = 0.25 * math.pi * beta
+    if eps < 1e-4:
+        # series of (eps/(1+eps^2) + atan(eps))/(2 eps): 1 - (2/3) eps^2 + O(eps^4)
+        return 1.0 - (2.0 / 3.0) * eps * eps
+    return (eps / (1.0 + eps * eps) + math.atan(eps)) / (2.0 * eps)
+
+
+def polach(Fx: float, Fy: float, Mz: float, N: float, mu: float,
+           **ctx: object) -> tuple[float, float, float, float]:
+    """Polach (1999) saturation of one wheel's linear creep forces.
+
+    The tangential force keeps the direction of the linear force and its
+    magnitude follows Polach's closed form (see :func:`polach_ratio`); the spin
+    moment is scaled by the same factor.
+
+    Parameters
+    ----------
+    Fx, Fy : float
+        Linear longitudinal and lateral creep forces [N].
+    Mz : float
+        Linear spin moment [N.m].
+    N : float
+        Normal-force magnitude [N]; ``N <= 0`` means the wheel has lifted.
+    mu : float
+        Friction coefficient [-], ``> 0``.
+    **ctx
+        Ignored; accepted so that every law has the same signature.
+
+    Returns
+    -------
+    (Fx, Fy, Mz, alpha) : tuple of float
+        As :func:`saturate_heuristic`.
+
+    Notes
+    -----
+    Polach writes the combined creepage with the Kalker coefficients,
+    ``c_jj = sqrt((C11 xi_x/xi)^2 + (C22 xi_y/xi)^2)``, so that
+    ``G*a*b*c_jj*xi = |F_linear|`` when the spin is zero; this function takes
+    that identity as its definition of ``eps``. Polach's separate lateral spin
+    force term (``F_yS``, his eqs. 16-19) needs the creepages and the ellipse
+    themselves, which this interface does not carry: spin enters through the
+    linear lateral force ``f12*xi_sp`` instead, exactly as in the heuristic law.
+    The 2005 extension with reduction factors ``k_A, k_S`` is not included.
+
+    References
+    ----------
+    O. Polach, "A fast wheel-rail forces calculation computer code", Vehicle
+    System Dynamics 33 Suppl. (1999) 728-739.
+    """
+    _check_forces("polach", Fx, Fy, Mz, N, mu)
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    beta = math.sqrt(Fx * Fx + Fy * Fy) / (mu * N)
+    eps = 0.25 * math.pi * beta
+    if eps < 1e-4:
+        alpha = 1.0 - (2.0 / 3.0) * eps * eps
+    else:
+        alpha = (eps / (1.0 + eps * eps) + math.atan(eps)) / (2.0 * eps)
+    return alpha * Fx, alpha * Fy, alpha * Mz, alpha
+
+
+class SaturationLaw(Protocol):
+    """The common interface: ``law(Fx, Fy, Mz, N, mu, **ctx) -> (Fx, Fy, Mz, alpha)``."""
+
+    def __call__(self, Fx: float, Fy: float, Mz: float, N: float, mu: float,
+                 **ctx: object) -> tuple[float, float, float, float]: ...
+
+
+#: The per-wheel saturation laws by name. (Read-only by convention; use
+#: :func:`get_saturation_law` to look one up with a helpful error.)
+SATURATION_LAWS: dict[str, Callable[..., tuple[float, float, float, float]]] = {
+    "heuristic": saturate_heuristic,
+    "polach": polach,
+}
+
+
+def get_saturation_law(name: str) -> Callable[..., tuple[float, float, float, float]]:
+    """The per-wheel saturation law called ``name``.
+
+    Raises
+    ------
+    ModelError
+        For an unknown name; the message lists the valid ones.
+    """
+    try:
+        return SATURATION_LAWS[name]
+    except (KeyError, TypeError):
+        raise bad("get_saturation_law", "name", name, "", "is not a saturation law",
+                  f"choose one of {', '.join(repr(k) for k in SATURATION_LAWS)}") from None
+
+
+__all__ = ["BETA_SATURATION", "heuristic_alpha", "saturate_heuristic", "saturate_heuristic_pair",
+           "polach_ratio", "polach", "SaturationLaw", "SATURATION_LAWS", "get_saturation_law"]
