@@ -13,6 +13,7 @@ Every function takes and returns SI floats and raises
 :class:`railfmu.errors.ModelError` for NaN, negative loads or radii.
 """
 from .geometry import ConeFlangeSpring, ConeKnifeEdge, PiecewiseProfile, delta_r_function
+from .hertz import hertz_ellipse, hertz_mn, shear_modulus
 from .kalker import (creep_coefficients, invert_creep_coefficients, kalker_c11_c22_c23,
                      kalker_coefficients, linear_creep)
 from .saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, polach,
@@ -21,4 +22,5 @@ from .saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, p
 __all__ = ["ConeFlangeSpring", "ConeKnifeEdge", "PiecewiseProfile", "delta_r_function",
            "creep_coefficients", "invert_creep_coefficients", "kalker_c11_c22_c23",
            "kalker_coefficients", "linear_creep", "SATURATION_LAWS", "get_saturation_law",
-           "heuristic_alpha", "polach", "saturate_heuristic", "saturate_heuristic_pair"]
+           "heuristic_alpha", "polach", "saturate_heuristic", "saturate_heuristic_pair",
+           "hertz_ellipse", "hertz_mn", "shear_modulus"]
