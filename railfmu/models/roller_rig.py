@@ -1,0 +1,394 @@
+"""The Anyakwo et al. (2012) bogie: two wheelsets and a frame in lateral and yaw, on track or on rollers.
+
+Six degrees of freedom (lateral ``y`` and yaw ``psi`` of the front wheelset 1 at
+``x = +b``, the rear wheelset 2 at ``x = -b`` and the bogie frame ``b``), twelve
+states. The equations are those of the paper (eqs. 1-6, 12-15) with its errors
+corrected as in ``model_spec.md`` section 2.3:
+
+* the primary suspension acts with opposite signs on wheelset and frame (it is
+  assembled from :class:`~railfmu.models.suspension.Element` s, so Newton's third
+  law holds by construction), the frame yaw sees the *difference* of the two
+  lateral suspension forces, eq. (13) damps with ``C_py``;
+* the wheelset yaw equations carry the suspension yaw moment and the spin creep
+  moments the paper leaves out.
+
+Contact (per wheel, through :mod:`railfmu.contact`): conical tread geometry with
+a flange spring (G1, default), without it (G0), or the piecewise profile G2;
+Kalker's linear creep forces; heuristic saturation per wheel. Wheel roll is
+kinematic, ``phi = (r_L - r_R)/(2 l0)``, and both wheels carry the static vertical
+load ``N0`` (no roll DOF, no load transfer).
+
+Running conditions (option ``on_rollers``): on tangent track, or on a roller rig
+with the first-order roller corrections of ``model_spec.md`` section 2.6 (contact
+point shifted towards the roller crown line, destabilising yaw moment of the
+tilted normal forces, spin creepage factor ``1 + r0/R_R``, contact ellipse from
+the roller curvature). On rollers the input ``V`` is the roller surface speed.
+As ``R_R -> inf`` every roller term reduces exactly to the track form.
+
+References
+----------
+A. Anyakwo, C. Pislaru, A. Ball, F. Gu, "Dynamic simulation of a roller rig",
+Proc. CEARC'12, University of Huddersfield (2012) 51-56.
+N. Jaschinski, H. Chollet, S. Iwnicki, A. Wickens, J. von Wuerzen, "The
+application of roller rigs to railway vehicle dynamics", Vehicle System Dynamics
+31 (1999) 345-392.
+P. Allen, S. Iwnicki, "The critical speed of a railway vehicle on a roller rig",
+Proc. IMechE F 215 (2001) 55-64.
+V. K. Garg, R. V. Dukkipati, Dynamics of Railway Vehicle Systems, Academic Press
+(1984), ch. 5-6 (creepages, normal forces).
+"""
+from __future__ import annotations
+
+import math
+from typing import ClassVar, Mapping
+
+import numpy as np
+
+from ..contact.geometry import ConeFlangeSpring, ConeKnifeEdge, PiecewiseProfile
+from ..contact.saturation import saturate_heuristic, saturate_heuristic_pair
+from ..errors import ModelError
+from ..parameters import ParameterSet
+from .base import Model, Option, Var
+from .suspension import Element, assemble
+
+#: Poisson ratio of wheel and rail steel in the Hertz solution (model_spec.md 0.3).
+NU_HERTZ = 0.28
+#: Poisson ratio of Kalker's coefficient table used for the creep coefficients (model_spec.md 0.3).
+NU_KALKER = 0.25
+#: Full-scale nominal wheel radius [m] of Anyakwo Table 1; the default speed scales with r0 / this.
+R0_FULL_SCALE = 0.5
+#: Default speed [m/s] of the full-scale bogie (below its hunting speed); scaled by r0 / R0_FULL_SCALE.
+V_START_FULL_SCALE = 30.0
+#: Lateral step [m] of the central difference that gives the roll slope d(phi)/dy of the G2 profile.
+ROLL_SLOPE_STEP = 1.0e-6
+
+# Generalised coordinates (positions) in state order; the velocities follow in the same order.
+_Q = ("y1", "y2", "psi1", "psi2", "yb", "psib")
+_IY = (0, 1)      # index of y_i
+_IPSI = (2, 3)    # index of psi_i
+_IYB, _IPSIB = 4, 5
+
+
+def _state_vars() -> tuple[Var, ...]:
+    desc = {"y1": "lateral displacement of the front wheelset (+ to the left)",
+            "y2": "lateral displacement of the rear wheelset",
+            "psi1": "yaw angle of the front wheelset (+ nose left)",
+            "psi2": "yaw angle of the rear wheelset",
+            "yb": "lateral displacement of the bogie frame",
+            "psib": "yaw angle of the bogie frame"}
+    pos = [Var(n, "m" if n.startswith("y") else "rad", desc[n]) for n in _Q]
+    vel = [Var(f"{n}_dot", "m/s" if n.startswith("y") else "rad/s", f"rate of {n}") for n in _Q]
+    return tuple(pos + vel)
+
+
+def _output_vars() -> tuple[Var, ...]:
+    out: list[Var] = []
+    for i in (1, 2):
+        for s, side in (("L", "left"), ("R", "right")):
+            w = f"{side} wheel of wheelset {i}"
+            out += [Var(f"Fx_{s}{i}", "N", f"longitudinal creep force, {w} (saturated)"),
+                    Var(f"Fy_{s}{i}", "N", f"lateral creep force, {w} (saturated)"),
+                    Var(f"Mz_{s}{i}", "N.m", f"spin creep moment, {w} (saturated)"),
+                    Var(f"alpha_{s}{i}", "1", f"saturation factor of the creep forces, {w}"),
+                    Var(f"Ny_{s}{i}", "N", f"lateral component of the tread normal force, {w}",
+                        feedthrough=False)]
+        out += [Var(f"F_fl{i}", "N", f"lateral flange force on wheelset {i} (G1)", feedthrough=False),
+                Var(f"flange{i}", "1", f"1 when wheelset {i} is beyond the flange clearance d_f, else 0",
+                    feedthrough=False),
+                Var(f"Fy_c{i}", "N", f"total lateral contact force on wheelset {i} (creep + normal + flange)"),
+                Var(f"Mz_c{i}", "N.m", f"total contact yaw moment on wheelset {i} about its centre")]
+    return tuple(out)
+
+
+class RollerRig(Model):
+    """Anyakwo bogie on tangent track or on a roller rig (12 states, input ``V``).
+
+    Parameters
+    ----------
+    params : ParameterSet or str, optional
+        ``anyakwo2012_full`` (default), ``anyakwo2012_rig`` or a set made by
+        :func:`railfmu.models.scaling_rig.scale_rig`.
+    R_roller : float, optional
+        Roller radius [m] used on rollers instead of the set's ``R_roller``;
+        ``math.inf`` is accepted and is the track limit (test T12).
+    **options : str
+        ``on_rollers`` (``off``/``on``), ``geometry`` (``G1``/``G0``/``G2``),
+        ``saturation`` (``per_wheel``/``wheelset_average``/``off``),
+        ``lateral_creepage`` (``roll_rate``/``paper``), ``roller_ellipse`` (``off``/``on``).
+
+    Notes
+    -----
+    Per wheelset ``i`` and wheel ``j`` (left L at ``+l0``, right R at ``-l0``),
+    with rolling radii ``r_j(y)`` and contact angles ``delta_j(y)`` from the
+    geometry, roll ``phi = (r_L - r_R)/(2 l0)``:
+
+    * creepages (the wheel spin is eliminated quasi-statically, ``Omega = 2V/(r_L + r_R)``;
+      for the cone ``r_L + r_R = 2 r0`` and this is the spec's ``-(r_j - r0)/r0``)::
+
+          xi_xL = -(r_L - r_R)/(r_L + r_R) - l0*psid/V        xi_xR = -xi_xL (with +l0*psid/V)
+          xi_y  = (yd + r0*phid)/V - psi       (lateral_creepage = roll_rate; paper: yd/V - psi)
+          xi_spL = psid/V - s_R*sin(delta_L)/r0   xi_spR = psid/V + s_R*sin(delta_R)/r0
+
+      with the spin factor ``s_R = 1 + r0/R_R`` (1 on track);
+    * tread normal forces ``N_yL = -N0*tan(delta_L + phi)``, ``N_yR = +N0*tan(delta_R - phi)``;
+      the G1 flange force is added to the flanging wheel's; the normal-force magnitude
+      for saturation is ``hypot(N0, N_yj)``;
+    * contact yaw moment ``-l0*(F_xL - F_xR) + x_cR*(F_yR + N_yR) + x_cL*(F_yL + N_yL)
+      + M_zL + M_zR + M_N`` with ``x_cL = -x_cR = -l0*psi*R_R/(r0 + R_R)`` and the
+      roller normal-tilt moment ``M_N = 2*N0*l0^2*psi/(r0 + R_R)`` (0 on track).
+
+    The first-order gravitational lateral stiffness of G0/G1 that follows is
+    ``K_g = 2*N0*lam_e/(l0*cos(lam_e)^2)`` per wheelset (``2*N0*lam_e/l0`` to first
+    order in the cone angle).
+    """
+
+    name: ClassVar[str] = "roller_rig"
+    STATES: ClassVar[tuple[Var, ...]] = _state_vars()
+    INPUTS: ClassVar[tuple[Var, ...]] = (
+        Var("V", "m/s", "forward speed on track; roller surface speed on rollers (> 0). The start value "
+                        f"is {V_START_FULL_SCALE:g} m/s times r0/{R0_FULL_SCALE:g} m", V_START_FULL_SCALE),)
+    OUTPUTS: ClassVar[tuple[Var, ...]] = _output_vars()
+    OPTIONS: ClassVar[tuple[Option, ...]] = (
+        Option("on_rollers", "run on a roller rig (roller radius R_roller) instead of tangent track",
+               ("off", "on"), "off"),
+        Option("geometry", "wheel-rail contact geometry: G1 cone + flange spring with clearance d_f, "
+                           "G0 cone on knife-edge rails, G2 piecewise tread/flange-root/flange profile",
+               ("G1", "G0", "G2"), "G1"),
+        Option("saturation", "creep-force saturation: heuristic law per wheel, with the wheelset-averaged "
+                             "factor (Cheng), or none (linear Kalker)",
+               ("per_wheel", "wheelset_average", "off"), "per_wheel"),
+        Option("lateral_creepage", "lateral creepage: with the kinematic roll-rate term r0*phid "
+                                   "(model_spec.md 2.5) or paper-literal yd/V - psi",
+               ("roll_rate", "paper"), "roll_rate"),
+        Option("roller_ellipse", "on rollers, recompute the contact ellipse (and so the Kalker "
+                                 "coefficients) with the roller's rolling-direction curvature",
+               ("off", "on"), "on"),
+    )
+    default_parameter_set: ClassVar[str] = "anyakwo2012_full"
+    STATE_LIMITS: ClassVar[Mapping[str, float]] = {"y1": 0.05, "y2": 0.05, "yb": 0.2,
+                                                   "psi1": 0.5, "psi2": 0.5, "psib": 0.5}
+
+    def __init__(self, params: ParameterSet | str | None = None, *, R_roller: float | None = None,
+                 **options: str):
+        if R_roller is not None:
+            try:
+                rr = float(R_roller)
+            except (TypeError, ValueError):
+                raise ModelError(f"roller radius R_roller = {R_roller!r} is not a number; give metres > 0 "
+                                 "(math.inf for the track limit)") from None
+            if not rr > 0:
+                raise ModelError(f"roller radius R_roller = {rr!r} m must be > 0 (math.inf for the track limit)")
+        self._R_roller_override = R_roller
+        super().__init__(params, **options)
+
+    # ------------------------------------------------------------------ setup
+    def setup(self) -> None:
+        p = self.params
+        need = ("m", "m_b", "I_w", "I_b", "K_py", "K_px", "C_py", "C_px", "b", "r0", "l0", "d", "lam_e",
+                "N0", "mu", "f33", "f11", "f12", "f22", "d_f", "k_f", "eps_f", "R_roller", "R_crown",
+                "G_mod", "d2", "lam_r", "delta_f")
+        for k in need:
+            p.field(k)  # ParameterError naming the missing field and the nearest ones
+        o = self.options
+        self.r0 = r0 = p["r0"]
+        self.l0 = l0 = p["l0"]
+        self.N0 = N0 = p["N0"]
+        self.mu = p["mu"]
+        lam = p["lam_e"]
+        geo = o["geometry"]
+        if geo == "G0":
+            self.geometry = ConeKnifeEdge(r0, lam, l0)
+            self._roll_slope = lam / l0
+        elif geo == "G1":
+            self.geometry = ConeFlangeSpring(r0, lam, l0, p["d_f"], p["k_f"], eps=p["eps_f"])
+            self._roll_slope = lam / l0
+        else:
+            self.geometry = PiecewiseProfile(r0, lam, l0, p["d_f"], p["d2"], p["lam_r"], p["delta_f"])
+            self._roll_slope = None  # varies with y: central difference
+        self._has_flange_spring = geo == "G1"
+        self._d_f = p["d_f"]
+        self._roll_rate = o["lateral_creepage"] == "roll_rate"
+        self._sat = o["saturation"]
+
+        # running condition
+        self.on_rollers = o["on_rollers"] == "on"
+        if self.on_rollers:
+            RR = p["R_roller"] if self._R_roller_override is None else float(self._R_roller_override)
+        else:
+            RR = math.inf
+        self.R_R = RR
+        inv = 0.0 if math.isinf(RR) else 1.0 / RR
+        self._spin_factor = 1.0 + r0 * inv                     # 2.6 item 4
+        self._xc_factor = 1.0 / (1.0 + r0 * inv)               # R_R/(r0 + R_R), 2.6 item 2
+        self._MN_coef = 2.0 * N0 * l0 * l0 * inv / (1.0 + r0 * inv)   # 2N0 l0^2/(r0 + R_R), 2.6 item 3
+
+        f = (p["f33"], p["f11"], p["f12"], p["f22"])
+        self.ellipse_ratio = (1.0, 1.0, 1.0, 1.0)
+        if self.on_rollers and o["roller_ellipse"] == "on" and inv > 0.0:
+            self.ellipse_ratio = roller_ellipse_ratio(N0, r0, p["R_crown"], RR, p["G_mod"])
+        self.f33, self.f11, self.f12, self.f22 = (fi * ri for fi, ri in zip(f, self.ellipse_ratio))
+
+        # primary suspension: per side, lateral and longitudinal spring-dampers
+        b, dd = p["b"], p["d"]
+        elems = []
+        for i, xi in ((0, b), (1, -b)):
+            for side in (1.0, -1.0):
+                elems.append(Element(f"lateral primary {i + 1}{'L' if side > 0 else 'R'}", p["K_py"], p["C_py"],
+                                     {_IY[i]: 1.0, _IYB: -1.0, _IPSIB: -xi}))
+                # longitudinal deflection of the spring at lateral offset side*d: -side*d*(psi_i - psib)
+                elems.append(Element(f"longitudinal primary {i + 1}{'L' if side > 0 else 'R'}", p["K_px"],
+                                     p["C_px"], {_IPSI[i]: -side * dd, _IPSIB: side * dd}))
+        self.suspension = tuple(elems)
+        self.K, self.C = assemble(elems, 6)
+        self.mass = np.array([p["m"], p["m"], p["I_w"], p["I_w"], p["m_b"], p["I_b"]])
+        self._inv_mass = 1.0 / self.mass
+        self._KC = np.hstack([self.K, self.C]) * self._inv_mass[:, None]
+        # default input scaled with the model's size
+        self.INPUTS = (Var(self.INPUTS[0].name, self.INPUTS[0].unit, self.INPUTS[0].description,
+                           V_START_FULL_SCALE * r0 / R0_FULL_SCALE),)
+
+    # ------------------------------------------------------------------ contact
+    def roll_slope(self, y: float) -> float:
+        """``d(phi)/dy`` of the kinematic roll at lateral shift ``y`` [rad/m]."""
+        if self._roll_slope is not None:
+            return self._roll_slope
+        h = ROLL_SLOPE_STEP
+        return (self.geometry.roll(y + h) - self.geometry.roll(y - h)) / (2.0 * h)
+
+    def wheelset_contact(self, y: float, psi: float, yd: float, psid: float, V: float,
+                         detail: bool = False):
+        """Contact forces on one wheelset.
+
+        Parameters
+        ----------
+        y, psi : float
+            Lateral displacement [m] and yaw [rad] of the wheelset.
+        yd, psid : float
+            Their rates [m/s], [rad/s].
+        V : float
+            Forward (or roller surface) speed [m/s], > 0.
+        detail : bool
+            Also return the per-wheel forces.
+
+        Returns
+        -------
+        (F_y, M_z) : total lateral force [N] and yaw moment about the wheelset centre [N*m];
+        with ``detail``, a dict of the per-wheel quantities as well.
+        """
+        r0, l0, N0 = self.r0, self.l0, self.N0
+        rL, rR, dL, dR = self.geometry.contact(y)
+        phi = (rL - rR) / (2.0 * l0)
+        phid = self.roll_slope(y) * yd
+        NyL = -N0 * math.tan(dL + phi)
+        NyR = N0 * math.tan(dR - phi)
+        Ffl = self.geometry.flange_force(y) if self._has_flange_spring else 0.0
+        NyLt, NyRt = (NyL + Ffl, NyR) if y > 0.0 else (NyL, NyR + Ffl)
+        NL = math.hypot(N0, NyLt)
+        NR = math.hypot(N0, NyRt)
+        # creepages
+        s = rL + rR
+        yaw_x = l0 * psid / V
+        xxL = -(rL - rR) / s - yaw_x
+        xxR = (rL - rR) / s + yaw_x
+        vy = yd + r0 * phid if self._roll_rate else yd
+        xy = vy / V - psi
+        sp = self._spin_factor / r0
+        spL = psid / V - math.sin(dL) * sp
+        spR = psid / V + math.sin(dR) * sp
+        # Kalker linear forces, contact-plane axes
+        f33, f11, f12, f22 = self.f33, self.f11, self.f12, self.f22
+        FxL, FyL, MzL = -f33 * xxL, -f11 * xy - f12 * spL, f12 * xy - f22 * spL
+        FxR, FyR, MzR = -f33 * xxR, -f11 * xy - f12 * spR, f12 * xy - f22 * spR
+        if self._sat == "per_wheel":
+            FxL, FyL, MzL, aL = saturate_heuristic(FxL, FyL, MzL, NL, self.mu)
+            FxR, FyR, MzR, aR = saturate_heuristic(FxR, FyR, MzR, NR, self.mu)
+        elif self._sat == "wheelset_average":
+            FxL, FyL, MzL, FxR, FyR, MzR, aL, aR = saturate_heuristic_pair(
+                FxL, FyL, MzL, NL, FxR, FyR, MzR, NR, self.mu)
+        else:
+            aL = aR = 1.0
+        xc = l0 * psi * self._xc_factor
+        Fy = FyL + FyR + NyLt + NyRt
+        Mz = -l0 * (FxL - FxR) + xc * (FyR + NyRt) - xc * (FyL + NyLt) + MzL + MzR + self._MN_coef * psi
+        if not detail:
+            return Fy, Mz
+        return Fy, Mz, {"Fx_L": FxL, "Fy_L": FyL, "Mz_L": MzL, "alpha_L": aL, "Ny_L": NyL,
+                        "Fx_R": FxR, "Fy_R": FyR, "Mz_R": MzR, "alpha_R": aR, "Ny_R": NyR,
+                        "F_fl": Ffl, "flange": 1.0 if abs(y) > self._d_f else 0.0}
+
+    # ------------------------------------------------------------------ model contract
+    def _speed(self, u) -> float:
+        V = float(u[0])
+        if not (V > 0.0 and math.isfinite(V)):
+            raise ModelError(f"{self.name}: speed V = {V!r} m/s must be finite and > 0 (the creepages divide "
+                             f"by V); give a positive forward (or roller surface) speed")
+        return V
+
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        V = self._speed(u)
+        x = np.asarray(x, dtype=float)
+        Fy1, Mz1 = self.wheelset_contact(x[0], x[2], x[6], x[8], V)
+        Fy2, Mz2 = self.wheelset_contact(x[1], x[3], x[7], x[9], V)
+        acc = -(self._KC @ x)
+        acc[0] += Fy1 * self._inv_mass[0]
+        acc[1] += Fy2 * self._inv_mass[1]
+        acc[2] += Mz1 * self._inv_mass[2]
+        acc[3] += Mz2 * self._inv_mass[3]
+        out = np.empty(12)
+        out[:6] = x[6:]
+        out[6:] = acc
+        return out
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        V = self._speed(u)
+        vals: list[float] = []
+        for i in (0, 1):
+            Fy, Mz, d = self.wheelset_contact(x[_IY[i]], x[_IPSI[i]], x[6 + _IY[i]], x[6 + _IPSI[i]], V,
+                                              detail=True)
+            for s in ("L", "R"):
+                vals += [d[f"Fx_{s}"], d[f"Fy_{s}"], d[f"Mz_{s}"], d[f"alpha_{s}"], d[f"Ny_{s}"]]
+            vals += [d["F_fl"], d["flange"], Fy, Mz]
+        return np.array(vals)
+
+    # ------------------------------------------------------------------ helpers
+    def gravitational_stiffness(self) -> float:
+        """First-order lateral gravitational stiffness of one wheelset [N/m], ``2*N0*lam_e/(l0*cos^2 lam_e)``.
+
+        Valid for the cone geometries G0/G1 inside the flange clearance.
+        """
+        lam = self.params["lam_e"]
+        return 2.0 * self.N0 * lam / (self.l0 * math.cos(lam) ** 2)
+
+    def describe(self) -> str:
+        """One line naming the set, the running condition and the options."""
+        where = f"on rollers R_R = {self.R_R:g} m" if self.on_rollers else "on track"
+        opts = ", ".join(f"{k}={v}" for k, v in self.options.items() if k != "on_rollers")
+        return f"{self.params.name}, {where}, {opts}"
+
+
+def roller_ellipse_ratio(N0: float, r0: float, R_crown: float, R_roller: float,
+                         G: float) -> tuple[float, float, float, float]:
+    """Ratios ``f_kl(roller)/f_kl(flat rail)`` of the Kalker coefficients ``(f33, f11, f12, f22)``.
+
+    Both ellipses come from Hertz at the same normal load ``N0`` [N], wheel radius
+    ``r0`` [m] and rail (roller) crown radius ``R_crown`` [m], with Young's modulus
+    ``E = 2*G*(1 + nu)`` [Pa] from the set's shear modulus ``G``; the roller adds the
+    rolling-direction curvature ``1/R_roller``. Multiplying a set's track
+    coefficients by these ratios keeps any scaling or reduction the set carries
+    while shortening the patch as the roller does (model_spec.md 2.6 item 7).
+
+    References
+    ----------
+    K. L. Johnson, Contact Mechanics, Cambridge University Press (1985), ch. 4 (Hertz).
+    J. J. Kalker, "On the rolling contact of two elastic bodies in the presence of dry
+    friction", PhD thesis, Delft (1967) (coefficient table).
+    """
+    from ..contact.hertz import hertz_ellipse
+    from ..contact.kalker import creep_coefficients
+
+    E = 2.0 * G * (1.0 + NU_HERTZ)
+    a0, b0 = hertz_ellipse(N0, r0, R_rail_crown=R_crown, E=E, nu=NU_HERTZ)
+    a1, b1 = hertz_ellipse(N0, r0, R_rail_crown=R_crown, R_roller=R_roller, E=E, nu=NU_HERTZ)
+    c0 = creep_coefficients(G, a0, b0, NU_KALKER)
+    c1 = creep_coefficients(G, a1, b1, NU_KALKER)
+    return tuple(x1 / x0 for x1, x0 in zip(c1, c0))  # type: ignore[return-value]
