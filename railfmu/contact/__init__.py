@@ -12,14 +12,18 @@ conicity    equivalent conicity (least squares, harmonic linearisation)
 Every function takes and returns SI floats and raises
 :class:`railfmu.errors.ModelError` for NaN, negative loads or radii.
 """
-from .geometry import ConeFlangeSpring, ConeKnifeEdge, PiecewiseProfile, delta_r_function
+from .conicity import equivalent_conicity_harmonic, equivalent_conicity_ls
+from .geometry import (ConeFlangeSpring, ConeKnifeEdge, ContactGeometry, PiecewiseProfile, TabulatedProfile,
+                       delta_r_function)
 from .hertz import hertz_ellipse, hertz_mn, shear_modulus
 from .kalker import (creep_coefficients, invert_creep_coefficients, kalker_c11_c22_c23,
                      kalker_coefficients, linear_creep)
 from .saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, polach,
                          saturate_heuristic, saturate_heuristic_pair)
 
-__all__ = ["ConeFlangeSpring", "ConeKnifeEdge", "PiecewiseProfile", "delta_r_function",
+__all__ = ["equivalent_conicity_harmonic", "equivalent_conicity_ls",
+           "ConeFlangeSpring", "ConeKnifeEdge", "ContactGeometry", "PiecewiseProfile", "TabulatedProfile",
+           "delta_r_function",
            "creep_coefficients", "invert_creep_coefficients", "kalker_c11_c22_c23",
            "kalker_coefficients", "linear_creep", "SATURATION_LAWS", "get_saturation_law",
            "heuristic_alpha", "polach", "saturate_heuristic", "saturate_heuristic_pair",

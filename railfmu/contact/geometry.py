@@ -35,6 +35,7 @@ Proc. CEARC'12, Univ. Huddersfield (2012) 51-56, section 3 and eq. (7).
 """
 from __future__ import annotations
 
+import bisect
 import math
 from typing import Protocol
 
@@ -269,6 +270,217 @@ class PiecewiseProfile:
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(r0={self.r0!r}, lam_e={self.lam_e!r}, a_half={self.a_half!r}, "
                 f"d1={self.d1!r}, d2={self.d2!r}, lam_r={self.lam_r!r}, delta_f={self.delta_f!r})")
+
+
+class TabulatedProfile:
+    """General wheel and rail profiles given as point tables; the contact point is searched.
+
+    Coordinates, the same for both sides (the track and the wheelset are
+    symmetric; the right wheel and rail are the mirror images of the left):
+
+    * wheel: points ``(u, dr)`` [m], ``u`` the lateral coordinate on the wheel
+      measured from the tape circle, positive towards the flange (towards the
+      track centre), ``dr = r(u) - r0`` the rolling-radius rise. Linear between
+      points; ``u`` strictly increasing.
+    * rail: points ``(v, z)`` [m], ``v`` the lateral coordinate on the rail
+      head from its nominal contact point, positive towards the gauge side
+      (track centre), ``z`` the height of the rail surface (up positive).
+      A single point is a knife edge.
+
+    A wheelset shift ``y`` moves the left wheel by ``d = +y`` and the right
+    by ``d = -y`` towards its flange; the rail point ``v`` then lies under the
+    wheel point ``u = v + d``. With the wheels rigid and the axle held level
+    per wheel, the wheel rests where the gap closes first::
+
+        h(d) = max over v of  dr(v + d) + z(v)        (rise of that wheel's axle end)
+
+    and the contact point ``v*`` is the maximiser. The rolling radius is
+    ``r0 + dr(u*)`` and the contact angle ``atan(dr'(u*))`` (equal to the
+    rail slope ``-atan(z'(v*))`` where both are smooth; on a knife edge the
+    wheel slope is the only one there is; at a wheel vertex the segment on the
+    tread side is taken). A global maximum that changes branch is a contact
+    jump (e.g. tread to flange) and appears as such.
+
+    ``roll(y) = (h(y) - h(-y))/(2 a_half)`` reduces to ``(r_L - r_R)/(2 a_half)``
+    on knife-edge rails.
+
+    Knife-edge rails are evaluated exactly at each call (a bisection in the
+    wheel table). Profiled rails are searched once, on construction, for
+    ``|y| <= y_max`` at steps of ``dy`` (a dense sampling of the rail and a
+    parabolic refinement of the maximum), and ``contact(y)`` interpolates that
+    table linearly, so a contact jump is spread over one step ``dy``.
+
+    Parameters
+    ----------
+    wheel_pts : sequence of (float, float)
+        Wheel profile ``(u, r - r0)`` [m].
+    rail_pts : sequence of (float, float)
+        Rail-head profile ``(v, z)`` [m]; one point for a knife edge.
+    a_half : float
+        Half the lateral distance between the nominal contact points [m].
+    r0 : float
+        Nominal rolling radius [m].
+    y_max : float, optional
+        Largest shift tabulated for profiled rails [m] (default: 15 mm).
+    dy : float, optional
+        Step of the table [m] (default 0.05 mm).
+    n_search : int, optional
+        Rail samples of the contact search (default 4001).
+
+    Notes
+    -----
+    The tilt of the profiles by the wheelset roll itself (first order in
+    ``phi`` times the profile slope) is neglected, as is the yaw of the
+    wheelset: the contact search is the classical two-dimensional one.
+
+    References
+    ----------
+    Garg & Dukkipati (1984), ch. 4; EN 15302:2008 (rolling-radius difference
+    from measured profiles).
+    """
+
+    __slots__ = ("a_half", "r0", "_wu", "_wr", "_knife", "_y_max", "_dy", "_tab_r", "_tab_d", "_tab_h",
+                 "_tab_v")
+
+    def __init__(self, wheel_pts, rail_pts, a_half: float, r0: float, *, y_max: float = 0.015,
+                 dy: float = 5e-5, n_search: int = 4001):
+        import numpy as np
+        cls = type(self).__name__
+        self.a_half = positive(cls, "a_half", a_half, "m")
+        self.r0 = positive(cls, "r0", r0, "m")
+        wu, wr = self._table(cls, "wheel_pts", wheel_pts, 2)
+        rv, rz = self._table(cls, "rail_pts", rail_pts, 1)
+        if max(abs(x) for x in wr) >= self.r0:
+            raise bad(cls, "wheel_pts", "max |r - r0|", "m", f"reaches r0 = {self.r0!r} m",
+                      "give the wheel profile as the rolling-radius rise r - r0, not as r")
+        self._wu = wu
+        self._wr = wr
+        self._knife = len(rv) == 1
+        if self._knife:
+            if rv[0] != 0.0 or rz[0] != 0.0:
+                raise bad(cls, "rail_pts", list(zip(rv, rz)), "m", "is a knife edge away from (0, 0)",
+                          "place the knife-edge rail at v = 0, z = 0 (shift the wheel table instead)")
+            self._tab_r = self._tab_d = self._tab_h = self._tab_v = ()
+            self._y_max = self._dy = 0.0
+            return
+        self._y_max = positive(cls, "y_max", y_max, "m")
+        self._dy = positive(cls, "dy", dy, "m")
+        n = int(round(2 * self._y_max / self._dy)) + 1
+        if n > 20001 or n_search > 20001 or n_search < 101:
+            raise bad(cls, "y_max/dy", n, "", "asks for an unreasonable table",
+                      "use at most 20001 table steps and 101-20001 rail samples")
+        ds = np.linspace(-self._y_max, self._y_max, n)
+        vs = np.union1d(np.linspace(rv[0], rv[-1], int(n_search)), np.asarray(rv))
+        zs = np.interp(vs, rv, rz)
+        wu_a, wr_a = np.asarray(wu), np.asarray(wr)
+        tab_r, tab_d, tab_h, tab_v = [], [], [], []
+        for d in ds:
+            u = vs + d
+            inside = (u >= wu_a[0]) & (u <= wu_a[-1])
+            if not inside.any():
+                raise bad(cls, "y_max", self._y_max, "m", f"moves the rail (shift {d:g} m) off the wheel table",
+                          "extend wheel_pts laterally or reduce y_max")
+            F = np.where(inside, np.interp(u, wu_a, wr_a) + zs, -np.inf)
+            j = int(np.argmax(F))
+            v_star, h = vs[j], F[j]
+            if 0 < j < len(vs) - 1 and np.isfinite(F[j - 1]) and np.isfinite(F[j + 1]):
+                f0, f1, f2 = F[j - 1], F[j], F[j + 1]
+                den = f0 - 2 * f1 + f2
+                h0, h1 = vs[j] - vs[j - 1], vs[j + 1] - vs[j]
+                if den < 0 and abs(h0 - h1) < 1e-9 * h0:
+                    t = 0.5 * (f0 - f2) / den            # vertex of the parabola, in steps
+                    v_star = vs[j] + t * h0
+                    h = f1 - 0.25 * (f0 - f2) * t
+            u_star = v_star + d
+            tab_v.append(float(v_star))
+            tab_h.append(float(h))
+            dr, slope = self._wheel_at(u_star)
+            tab_r.append(self.r0 + dr)
+            tab_d.append(math.atan(slope))
+        self._tab_r, self._tab_d, self._tab_h, self._tab_v = tuple(tab_r), tuple(tab_d), tuple(tab_h), tuple(tab_v)
+
+    @staticmethod
+    def _table(cls: str, name: str, pts, n_min: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        try:
+            rows = [(float(p[0]), float(p[1])) for p in pts]
+        except (TypeError, ValueError, IndexError):
+            raise bad(cls, name, pts, "m", "is not a sequence of (lateral, height) pairs",
+                      "pass [(u0, h0), (u1, h1), ...] in m") from None
+        if len(rows) < n_min:
+            raise bad(cls, name, len(rows), "", f"points are too few (need at least {n_min})",
+                      "pass more profile points")
+        for x, h in rows:
+            if not (math.isfinite(x) and math.isfinite(h)):
+                raise bad(cls, name, (x, h), "m", "contains a non-finite point", "pass finite coordinates in m")
+        xs = tuple(r[0] for r in rows)
+        if any(b <= a for a, b in zip(xs, xs[1:])):
+            raise bad(cls, name, xs, "m", "lateral coordinates are not strictly increasing",
+                      "sort the points by their lateral coordinate and drop duplicates")
+        return xs, tuple(r[1] for r in rows)
+
+    def _wheel_at(self, u: float) -> tuple[float, float]:
+        """``(r - r0, slope)`` of the wheel table at ``u`` (tread-side segment at a vertex)."""
+        wu, wr = self._wu, self._wr
+        if u < wu[0] or u > wu[-1]:
+            raise bad(type(self).__name__ + ".contact", "u", u, "m",
+                      f"falls outside the wheel table [{wu[0]!r}, {wu[-1]!r}] m",
+                      "extend wheel_pts laterally or keep the shift smaller")
+        i = bisect.bisect_left(wu, u) - 1
+        if i < 0:
+            i = 0
+        s = (wr[i + 1] - wr[i]) / (wu[i + 1] - wu[i])
+        return wr[i] + s * (u - wu[i]), s
+
+    def _lookup(self, d: float) -> tuple[float, float, float]:
+        if self._knife:
+            dr, s = self._wheel_at(d)
+            return self.r0 + dr, math.atan(s), dr
+        x = (d + self._y_max) / self._dy
+        if x < -1e-9 or x > len(self._tab_r) - 1 + 1e-9:
+            raise bad(type(self).__name__ + ".contact", "y", d, "m", f"is outside the table |y| <= {self._y_max!r} m",
+                      "build the profile with a larger y_max")
+        i = min(max(int(x), 0), len(self._tab_r) - 2)
+        t = x - i
+        tr, td, th = self._tab_r, self._tab_d, self._tab_h
+        return (tr[i] + t * (tr[i + 1] - tr[i]), td[i] + t * (td[i + 1] - td[i]), th[i] + t * (th[i + 1] - th[i]))
+
+    def contact(self, y: float) -> tuple[float, float, float, float]:
+        """Rolling radii [m] and contact angles [rad] ``(r_L, r_R, delta_L, delta_R)`` at shift ``y`` [m]."""
+        if not _isfinite(y):
+            _check_y(type(self).__name__, y)
+        rL, dL, _ = self._lookup(y)
+        rR, dR, _ = self._lookup(-y)
+        return rL, rR, dL, dR
+
+    def roll(self, y: float) -> float:
+        """Kinematic roll ``(h(y) - h(-y))/(2 a_half)`` [rad] (``(r_L - r_R)/(2 a_half)`` on knife edges)."""
+        if not _isfinite(y):
+            _check_y(type(self).__name__, y)
+        return (self._lookup(y)[2] - self._lookup(-y)[2]) / (2.0 * self.a_half)
+
+    def flange_force(self, y: float) -> float:
+        """No flange spring: 0 N (the flange acts through the contact angle)."""
+        return 0.0
+
+    def rail_contact_position(self, y: float) -> float:
+        """Lateral position ``v*`` [m] of the left wheel's contact on its rail head (0 on a knife edge)."""
+        if self._knife:
+            return 0.0
+        x = (y + self._y_max) / self._dy
+        i = min(max(int(x), 0), len(self._tab_v) - 2)
+        t = x - i
+        return self._tab_v[i] + t * (self._tab_v[i + 1] - self._tab_v[i])
+
+    @classmethod
+    def cone_knife_edge(cls, r0: float, lam: float, a_half: float, u_max: float = 0.05) -> "TabulatedProfile":
+        """G0 written as tables: a straight tread of slope ``lam`` on a knife-edge rail."""
+        return cls([(-u_max, -lam * u_max), (u_max, lam * u_max)], [(0.0, 0.0)], a_half, r0)
+
+    @classmethod
+    def piecewise(cls, g2: "PiecewiseProfile", u_max: float = 0.05) -> "TabulatedProfile":
+        """G2 written as tables: the profile's vertices on a knife-edge rail."""
+        us = (-u_max, g2.d1, g2.d2, u_max)
+        return cls([(u, g2.wheel(u)[0]) for u in us], [(0.0, 0.0)], g2.a_half, g2.r0)
 
 
 def delta_r_function(geometry: ContactGeometry):

@@ -132,3 +132,110 @@ def test_errors():
         PiecewiseProfile(0.5, 0.18, 0.7175, 5.5e-3, 5e-3, 1.2, 1.204)
     with pytest.raises(ModelError, match=r"PiecewiseProfile.contact: y = inf m is not a finite number"):
         anyakwo_g2().contact(math.inf)
+
+
+# ---------------------------------------------------------------- tabulated profiles
+from railfmu.contact.geometry import TabulatedProfile  # noqa: E402
+
+
+def test_g0_is_a_special_case_of_tabulated():
+    g0 = ConeKnifeEdge(0.43, 0.05, 0.7175)
+    tab = TabulatedProfile.cone_knife_edge(0.43, 0.05, 0.7175)
+    for y in YS:
+        rL, rR, dL, dR = tab.contact(y)
+        gL, gR, gdL, gdR = g0.contact(y)
+        assert (rL, rR) == pytest.approx((gL, gR), abs=1e-15)
+        assert tab.roll(y) == pytest.approx(g0.roll(y), abs=1e-15)
+        # the table gives the exact angle atan(lam); G0 uses its first-order value lam
+        assert dL == dR == pytest.approx(math.atan(0.05), abs=1e-15)
+        assert abs(dL - gdL) <= 0.05 ** 3 / 3 * 1.001
+
+
+def test_g2_is_a_special_case_of_tabulated():
+    g2 = anyakwo_g2()
+    tab = TabulatedProfile.piecewise(g2)
+    for y in YS + [5.5e-3, 7e-3, -7e-3]:
+        rL, rR, dL, dR = tab.contact(y)
+        gL, gR, gdL, gdR = g2.contact(y)
+        assert (rL, rR) == pytest.approx((gL, gR), abs=1e-15)
+        assert tab.roll(y) == pytest.approx(g2.roll(y), abs=1e-15)
+        for d_tab, d_g2 in ((dL, gdL), (dR, gdR)):
+            if d_g2 == g2.lam_e:     # tread: exact atan(lam_e) against G2's first-order lam_e
+                assert d_tab == pytest.approx(math.atan(g2.lam_e), abs=1e-15)
+            else:                    # flange root and flange: identical
+                assert d_tab == pytest.approx(d_g2, abs=1e-12)
+
+
+def _circle_rail(R, half_width=0.03, step=5e-5):
+    n = int(round(half_width / step))
+    return [(i * step, math.sqrt(R * R - (i * step) ** 2) - R) for i in range(-n, n + 1)]
+
+
+def test_cone_on_crowned_rail():
+    # A cone on a round rail head: contact where the rail slope equals the cone's,
+    # v* = R lam/sqrt(1 + lam^2), fixed; so Delta_r = 2 lam y and roll = lam y/a exactly.
+    lam, R = 0.1, 0.3
+    tab = TabulatedProfile([(-0.06, -lam * 0.06), (0.06, lam * 0.06)], _circle_rail(R), 0.75, 0.5)
+    for y in (-0.008, -0.002, 0.001, 0.004, 0.009):
+        rL, rR, dL, dR = tab.contact(y)
+        assert rL - rR == pytest.approx(2 * lam * y, rel=1e-9)
+        assert tab.roll(y) == pytest.approx(lam * y / 0.75, rel=1e-9)
+        assert dL == pytest.approx(math.atan(lam), abs=1e-12)
+        assert tab.rail_contact_position(y) == pytest.approx(R * lam / math.sqrt(1 + lam ** 2), abs=5e-5)
+
+
+def test_hollow_wheel_on_crowned_rail_classical_conicity():
+    # Parabolic profiles: wheel dr = lam u + u^2/(2 Rw) (hollow), rail z = -v^2/(2 Rr), Rw > Rr.
+    # Contact: lam + u/Rw = v/Rr; Delta_r = 2 * lam0 * Rw/(Rw - Rr) * y exactly, lam0 = lam Rw/(Rw - Rr)
+    # the contact slope at y = 0 (the classical formula for circular profiles, roll neglected).
+    lam, Rw, Rr = 0.01, 0.5, 0.3      # contact 7.5 mm gauge-side of the crown at y = 0
+    us = [i * 1e-4 for i in range(-600, 601)]
+    wheel = [(u, lam * u + u * u / (2 * Rw)) for u in us]
+    rail = [(i * 5e-5, -(i * 5e-5) ** 2 / (2 * Rr)) for i in range(-800, 801)]
+    tab = TabulatedProfile(wheel, rail, 0.75, 0.45, y_max=0.01)
+    lam0 = lam * Rw / (Rw - Rr)
+    expected = lam0 * Rw / (Rw - Rr)
+    for y in (0.0005, 0.002, 0.006):
+        rL, rR, _, _ = tab.contact(y)
+        assert (rL - rR) / (2 * y) == pytest.approx(expected, rel=5e-3)
+    assert tab.contact(0.0)[2] == pytest.approx(math.atan(lam0), abs=2e-4)
+
+
+def test_tabulated_flange_contact_jump():
+    # Cone tread (lam) with a straight flange (angle delta_f) from u_f on, on a round rail head of radius Rr.
+    # Tread contact: v_t = Rr sin(atan lam); flange contact: v_f = Rr sin(delta_f). The contact jumps to the
+    # flange where the two candidate heights F = dr(v + d) + z(v) are equal: a closed-form shift d_jump.
+    lam, u_f, delta_f, Rr = 0.05, 0.0194, math.radians(70.0), 0.02
+    tf = math.tan(delta_f)
+    wheel = [(-0.03, -lam * 0.03), (u_f, lam * u_f), (0.04, lam * u_f + tf * (0.04 - u_f))]
+    rail = [(v, math.sqrt(Rr * Rr - v * v) - Rr) for v in [i * 2e-5 for i in range(-995, 996)]]
+    tab = TabulatedProfile(wheel, rail, 0.75, 0.45, y_max=0.01, dy=2e-5)
+    v_t, v_f = Rr * math.sin(math.atan(lam)), Rr * math.sin(delta_f)
+    z = lambda v: math.sqrt(Rr * Rr - v * v) - Rr
+    # F_tread(d) = lam (v_t + d) + z(v_t);  F_flange(d) = lam u_f + tf (v_f + d - u_f) + z(v_f)
+    d_jump = (lam * v_t + z(v_t) - lam * u_f - tf * (v_f - u_f) - z(v_f)) / (tf - lam)
+    assert 0.0 < d_jump < 0.01
+    below = tab.contact(d_jump - 1e-4)
+    above = tab.contact(d_jump + 1e-4)
+    assert below[2] == pytest.approx(math.atan(lam), abs=1e-9)
+    assert above[2] == pytest.approx(delta_f, abs=1e-9)
+    assert tab.rail_contact_position(d_jump - 1e-4) == pytest.approx(v_t, abs=3e-5)
+    assert tab.rail_contact_position(d_jump + 1e-4) == pytest.approx(v_f, abs=3e-5)
+    # rolling radius jumps by the wheel-profile difference between the two contact points
+    r_jump = above[0] - below[0]
+    expected = (lam * u_f + tf * (v_f + d_jump + 1e-4 - u_f)) - lam * (v_t + d_jump - 1e-4)
+    assert r_jump == pytest.approx(expected, rel=2e-3)
+
+
+def test_tabulated_errors():
+    with pytest.raises(ModelError, match=r"TabulatedProfile: wheel_pts = \(0.0, 0.0\) m lateral coordinates are not strictly increasing"):
+        TabulatedProfile([(0.0, 0.0), (0.0, 1e-3)], [(0.0, 0.0)], 0.75, 0.5)
+    with pytest.raises(ModelError, match=r"TabulatedProfile: wheel_pts = \(nan, 0.0\) m contains a non-finite point"):
+        TabulatedProfile([(float("nan"), 0.0), (0.01, 1e-3)], [(0.0, 0.0)], 0.75, 0.5)
+    with pytest.raises(ModelError, match=r"TabulatedProfile: r0 = -0.5 m is negative"):
+        TabulatedProfile([(-0.01, 0.0), (0.01, 1e-3)], [(0.0, 0.0)], 0.75, -0.5)
+    with pytest.raises(ModelError, match=r"TabulatedProfile: wheel_pts = 'max \|r - r0\|' m reaches r0"):
+        TabulatedProfile([(-0.01, 0.5), (0.01, 0.5)], [(0.0, 0.0)], 0.75, 0.5)
+    tab = TabulatedProfile.cone_knife_edge(0.5, 0.1, 0.75, u_max=0.01)
+    with pytest.raises(ModelError, match=r"TabulatedProfile.contact: u = 0.02 m falls outside the wheel table"):
+        tab.contact(0.02)
