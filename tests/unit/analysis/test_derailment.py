@@ -101,7 +101,10 @@ def test_errors():
         sliding_mean_distance([0.0, 2.0, 1.0, 3.0], [0.0, 0.0, 0.0, 0.0])
     with pytest.raises(ModelError, match=r"sliding_mean_distance: s\[-1\] - s\[0\] = 1.0 m is shorter than the window"):
         sliding_mean_distance([0.0, 1.0], [0.0, 0.0])
-    with pytest.raises(ModelError, match=r"window_stats: t_from = 20.0 s leaves no sample in the window"):
+    with pytest.raises(ModelError, match=r"window_stats: t_from = 1.2 s leaves no sample in the window "
+                                         r"\(record 0.0..2.0 s\)"):
+        window_stats([0.0, 1.0, 2.0], [0.0, 0.0, 0.0], 1.2, 1.8)
+    with pytest.raises(ModelError, match=r"window_stats: t_from, t_to = \(20.0, 1.0\) s do not bound a window"):
         window_stats([0.0, 1.0], [0.0, 0.0], 20.0)
     with pytest.raises(ModelError, match=r"duration_rule: min_duration = -1.0 s is not a finite duration >= 0"):
         duration_rule([0.0, 1.0], [0.0, 1.0], 0.8, -1.0)
