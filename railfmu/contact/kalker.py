@@ -301,13 +301,13 @@ def linear_creep(xi_x: float, xi_y: float, xi_sp: float,
     Fx = -f33 * xi_x
     Fy = -f11 * xi_y - f12 * xi_sp
     Mz = f12 * xi_y - f22 * xi_sp
-    if not (math.isfinite(Fx) and math.isfinite(Fy) and math.isfinite(Mz)) or \
-            f33 < 0.0 or f11 < 0.0 or f12 < 0.0 or f22 < 0.0:
-        _diagnose_linear(xi_x, xi_y, xi_sp, f33, f11, f12, f22)
+    s = Fx + Fy + Mz
+    if s - s != 0.0 or f33 < 0.0 or f11 < 0.0 or f12 < 0.0 or f22 < 0.0:   # s - s is NaN unless finite
+        _diagnose_linear(xi_x, xi_y, xi_sp, f33, f11, f12, f22, Fx, Fy, Mz)
     return Fx, Fy, Mz
 
 
-def _diagnose_linear(xi_x, xi_y, xi_sp, f33, f11, f12, f22) -> None:
+def _diagnose_linear(xi_x, xi_y, xi_sp, f33, f11, f12, f22, Fx, Fy, Mz) -> None:
     func = "linear_creep"
     for name, v in (("xi_x", xi_x), ("xi_y", xi_y), ("xi_sp", xi_sp)):
         if not math.isfinite(v):
@@ -315,6 +315,8 @@ def _diagnose_linear(xi_x, xi_y, xi_sp, f33, f11, f12, f22) -> None:
                       "check the speed V > 0 and the states that enter the creepage")
     for name, v, u in (("f33", f33, "N"), ("f11", f11, "N"), ("f12", f12, "N.m"), ("f22", f22, "N.m2")):
         nonnegative(func, name, v, u)
+    if math.isfinite(Fx) and math.isfinite(Fy) and math.isfinite(Mz):
+        return   # only their sum overflowed
     raise bad(func, "forces", (xi_x, xi_y, xi_sp), "", "overflowed", "check the creepages and coefficients")
 
 

@@ -80,12 +80,18 @@ def heuristic_alpha(beta: float) -> float:
 
 
 def _check_forces(func: str, Fx: float, Fy: float, Mz: float, N: float, mu: float) -> None:
+    s = Fx + Fy + Mz + N
+    if s - s != 0.0 or not (mu > 0.0) or mu == _INF:   # x - x is 0.0 for every finite x, NaN otherwise
+        _diagnose(func, Fx, Fy, Mz, N, mu)
+
+
+def _diagnose(func: str, Fx: float, Fy: float, Mz: float, N: float, mu: float) -> None:
     if not (_isfinite(Fx) and _isfinite(Fy) and _isfinite(Mz)):
         for name, v, u in (("Fx", Fx, "N"), ("Fy", Fy, "N"), ("Mz", Mz, "N.m")):
             if not _isfinite(v):
                 raise bad(func, name, v, u, "is not a finite number",
                           "check the creepages (V > 0?) and the creep coefficients")
-    if N != N or N == _INF:
+    if not _isfinite(N):
         raise bad(func, "N", N, "N", "is not a finite number", "pass the wheel's normal-force magnitude in N")
     if not (mu > 0.0) or mu == _INF:
         raise bad(func, "mu", mu, "1", "is not a finite friction coefficient > 0",
