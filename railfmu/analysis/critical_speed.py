@@ -118,32 +118,16 @@ def speed_range(model: RollerRig) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------- linear
-def _stability():
-    """The project's generic stability module if present (it replaces the private helpers)."""
-    try:
-        from . import stability  # type: ignore[attr-defined]
-    except ImportError:
-        return None
-    return stability
-
-
 def jacobian(model: RollerRig, V: float, x: np.ndarray | None = None) -> np.ndarray:
     """Jacobian ``d(rhs)/dx`` [12 x 12] at state ``x`` (default centred) and speed ``V`` [m/s].
 
-    Central differences with a step of 1e-7 times the model's length scale
-    (``r0/R0_FULL_SCALE``) on positions and 1e-6 on rates.
+    Central differences of :func:`railfmu.analysis.stability.jacobian` (steps of
+    1e-6 of each state's physical limit).
     """
+    from .stability import jacobian as _jac
+
     x0 = np.zeros(len(model.STATES)) if x is None else np.asarray(x, dtype=float)
-    u = np.array([float(V)])
-    n = len(x0)
-    J = np.empty((n, n))
-    scale = model.r0 / R0_FULL_SCALE
-    for k in range(n):
-        h = 1e-7 * scale if k < n // 2 else 1e-6 * scale
-        e = np.zeros(n)
-        e[k] = h
-        J[:, k] = (model.rhs(0.0, x0 + e, u) - model.rhs(0.0, x0 - e, u)) / (2.0 * h)
-    return J
+    return _jac(model, x0, np.array([float(V)]))
 
 
 def eigenvalues(model: RollerRig, V: float) -> np.ndarray:
@@ -307,11 +291,13 @@ class NonlinearResult:
     tol: float
     runs: int
     model: str
+    branch: tuple = ()
 
 
 def nonlinear_critical_speed(model: RollerRig, v_range: tuple[float, float] | None = None, *,
                              start: str = "paper", tol: float = 0.05, t_end: float = T_RUN, h: float = H_RK4,
                              x_start: np.ndarray | None = None, criterion: str | None = None,
+                             ramp_step: float = 0.01,
                              progress: Callable[[Run], None] | None = None) -> NonlinearResult:
     """Nonlinear critical speed by bisection on "does it hunt at the end of the run?".
 
@@ -323,7 +309,11 @@ def nonlinear_critical_speed(model: RollerRig, v_range: tuple[float, float] | No
         Bracket [m/s]; the low end must decay and the high end hunt (default :func:`speed_range`).
     start : {"paper", "limit_cycle"}
         ``"paper"``: the paper's +-5.5 mm start at every speed. ``"limit_cycle"``:
-        every run starts from the end state of a hunting run at the high end (ramp-down).
+        ramp-down: from the end state of a hunting run at the high end, the speed is
+        stepped down by ``ramp_step`` (fraction of the high end), each run continuing
+        from the previous end state, until the cycle dies; the last step is then
+        bisected from the last surviving cycle. ``branch`` holds the ``(V, amplitude)``
+        of the surviving cycles (the stable branch of the bifurcation diagram).
     tol : float
         Width of the final bracket, relative to the model's length scale: the
         absolute tolerance is ``tol * r0/R0_FULL_SCALE`` [m/s].
@@ -366,11 +356,28 @@ def nonlinear_critical_speed(model: RollerRig, v_range: tuple[float, float] | No
             raise ModelError(f"{model.describe()}: the run at {hi:g} m/s diverged, so it gives no limit cycle "
                              f"to ramp down from; lower the upper end of v_range")
         x0 = r_hi.x_end
+    branch = [(hi, r_hi.amplitude)] if not r_hi.diverged else []
+    if start == "limit_cycle":
+        # continuation: step down from the cycle, each run starting where the last one ended, until it dies
+        step = ramp_step * hi
+        V = hi
+        while True:
+            V = V - step
+            if V <= lo:
+                break
+            r = go(V, x0)
+            if not r.hunting:
+                lo = V
+                break
+            hi, x0, r_hi = V, r.x_end, r
+            branch.append((V, r.amplitude))
     r_lo = go(lo, x0)
     if r_lo.hunting:
         raise ModelError(f"{model.describe()}: still hunting at the lower speed {lo:g} m/s (tail amplitude "
                          f"{r_lo.amplitude:.3g} m); lower the lower end of v_range")
     best = r_hi
+    if start == "limit_cycle" and x_start is None:
+        x0 = r_hi.x_end        # bisect from the last cycle of the continuation
     while hi - lo > atol:
         mid = 0.5 * (lo + hi)
         r = go(mid, x0)
@@ -379,7 +386,7 @@ def nonlinear_critical_speed(model: RollerRig, v_range: tuple[float, float] | No
         else:
             lo = mid
     return NonlinearResult(0.5 * (lo + hi), lo, hi, best.frequency, best.amplitude, f"{start} ({crit})", atol,
-                           count, model.describe())
+                           count, model.describe(), tuple(sorted(branch)))
 
 
 # --------------------------------------------------------------------------- bifurcation diagram
@@ -436,36 +443,31 @@ def unstable_cycle_amplitude(model: RollerRig, V: float, a_max: float, *, t_end:
     return float(ap[k])
 
 
-def bifurcation_diagram(model: RollerRig, speeds: Sequence[float], *, t_end: float = 10.0, h: float = H_RK4,
-                        unstable_speeds: Iterable[float] = (), a_max: float | None = None,
-                        label: str = "") -> Bifurcation:
-    """Stable branch by ramp-down continuation over ``speeds`` (sorted high to low), unstable points by
-    :func:`unstable_cycle_amplitude` at ``unstable_speeds``.
+def bifurcation_diagram(model: RollerRig, v_range: tuple[float, float] | None = None, *, t_end: float = T_RUN,
+                        h: float = H_RK4, ramp_step: float = 0.01, unstable_speeds: Iterable[float] = (),
+                        a_max: float | None = None, label: str = "",
+                        ramp: NonlinearResult | None = None) -> Bifurcation:
+    """Limit-cycle amplitude of the front wheelset against speed.
 
-    The first run starts from the paper's state at the highest speed (run for
-    ``2*t_end`` to settle); each next speed continues from the previous end state.
-    A run that decays ends the stable branch.
+    Stable branch: the ramp-down continuation of :func:`nonlinear_critical_speed`
+    (``start="limit_cycle"``) over ``v_range`` (or the given result ``ramp``).
+    Unstable branch: :func:`unstable_cycle_amplitude` at ``unstable_speeds`` (a point
+    is kept where one is found). The centred state's Hopf speed (eigenvalues of the
+    model itself) is ``V_linear``.
     """
     out = Bifurcation(label=label)
-    x = paper_initial_state(model)
-    first = True
-    for V in sorted(speeds, reverse=True):
-        r = run(model, V, x, 2 * t_end if first else t_end, h, criterion="trend")
-        first = False
-        if r.diverged:
-            x = paper_initial_state(model)
-            continue
-        if not r.hunting:
-            break
+    if ramp is None:
+        ramp = nonlinear_critical_speed(model, v_range, start="limit_cycle", t_end=t_end, h=h, ramp_step=ramp_step)
+    for V, A in ramp.branch:
         out.stable_V.append(float(V))
-        out.stable_A.append(r.amplitude)
-        x = r.x_end
+        out.stable_A.append(float(A))
     a_max = a_max if a_max is not None else abs(model.params["y1_0"])
     for V in unstable_speeds:
-        A = unstable_cycle_amplitude(model, V, a_max, t_end=T_RUN, h=h)
+        A = unstable_cycle_amplitude(model, V, a_max, t_end=t_end, h=h)
         if math.isfinite(A):
             out.unstable_V.append(float(V))
             out.unstable_A.append(A)
+    out.V_linear = linear_critical_speed(model).V
     return out
 
 
@@ -598,6 +600,7 @@ def critical_speed_table(lam_e: float | None = None, definitions: Sequence[str] 
         for d in definitions:
             if progress:
                 progress(f"{c.label}: {d}")
+            extra: dict = {}
             if d in ("linear", "linear_saturated"):
                 m = linear_model(c.params, **c.options) if d == "linear" else c.model()
                 r = linear_critical_speed(m)
@@ -612,11 +615,12 @@ def critical_speed_table(lam_e: float | None = None, definitions: Sequence[str] 
                 r2 = nonlinear_critical_speed(m, rng, start="paper" if d == "nonlinear" else "limit_cycle",
                                               tol=tol, t_end=t_end, h=h)
                 V, f, tl = r2.V, r2.frequency, r2.tol
+                extra = {"branch": r2.branch} if d == "nonlinear_ramp_down" else {}
                 if d == "nonlinear":
                     nl_paper[c.label] = V
             rows.append({"case": c.label, "parameter_set": c.params.name, "definition": d,
                          "V_cr_m_s": V, "V_cr_km_h": to_kmh(V), "frequency_Hz": f, "tolerance_m_s": tl,
-                         "lam_e": c.params["lam_e"], "options": m.describe(), "paper_m_s": paper})
+                         "lam_e": c.params["lam_e"], "options": m.describe(), "paper_m_s": paper, **extra})
     return rows
 
 
@@ -713,17 +717,20 @@ def report(lam_e: float | None = None, figures: str | None = "docs/figures", dra
     os.makedirs(figures, exist_ok=True)
     cases = {c.label: c for c in standard_cases(lam_e)}
     diags = {}
+    ramps = {r["case"]: r for r in rows if r["definition"] == "nonlinear_ramp_down"}
     for label, c in cases.items():
         m = c.model()
         Vh = by[(label, "linear_saturated")]
-        Vn = by[(label, "nonlinear")]
-        sp = np.linspace(1.25 * Vh, 0.97 * min(Vh, Vn), 16)
-        uns = [Vn + (Vh - Vn) * q for q in (0.3, 0.7)] if Vh - Vn > 0.01 * Vh else []
-        d = bifurcation_diagram(m, sp, unstable_speeds=uns, label=label)
-        d.V_linear = Vh
+        rr = ramps[label]
+        ramp = NonlinearResult(rr["V_cr_m_s"], math.nan, math.nan, rr["frequency_Hz"], math.nan, "limit_cycle",
+                               rr["tolerance_m_s"], 0, rr["options"], rr["branch"])
+        uns = [Vh * q for q in (0.97, 0.99)]
+        d = bifurcation_diagram(m, unstable_speeds=uns, label=label, ramp=ramp)
         diags[label] = d
-        echo(f"bifurcation {label}: stable {len(d.stable_V)} points down to "
-             f"{min(d.stable_V) if d.stable_V else math.nan:.3f} m/s; unstable points {len(d.unstable_V)}")
+        echo(f"bifurcation {label}: Hopf of the centred state {d.V_linear:.3f} m/s; stable cycles "
+             f"{len(d.stable_V)} points down to {min(d.stable_V) if d.stable_V else math.nan:.3f} m/s "
+             f"(amplitude {min(d.stable_A) * 1e3 if d.stable_A else math.nan:.3f} mm); unstable cycles at "
+             f"{', '.join(f'{v:.3f} m/s: {a * 1e3:.3f} mm' for v, a in zip(d.unstable_V, d.unstable_A)) or 'none'}")
     out["diagrams"] = diags
     bifurcation_figure(os.path.join(figures, "rig_bifurcation_full.png"),
                        [diags["full scale, on track"], diags["full scale, on rollers"]],
