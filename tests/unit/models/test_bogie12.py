@@ -322,3 +322,44 @@ def test_T8_rms_qp_rises_with_speed_for_every_variant():
             assert np.all(np.isfinite(r)) and r[0] > 0
     # direction of Fig. 4b at 500 km/h: low K_py >= high K_py
     assert study.curve("K_py", 1.5e5)[1][-1] >= study.curve("K_py", 3.9e5)[1][-1]
+
+
+# ------------------------------------------------------------------ expanded equations (spec 1.8)
+def test_linearised_rows_match_the_papers_expanded_equations():
+    """N-P, G0, linear creep, tangent track: the Jacobian rows of the front wheelset's lateral (18) and
+    yaw (21) equations and the frame's lateral (17a) and yaw (17d) equations, coefficient by coefficient.
+    The model is exact in the contact-plane angle where (18), (21) are first order (cos(lam),
+    1 + tan(lam)^2), hence the 0.4 % tolerance on the wheelset rows; the frame rows are exact."""
+    m = Bogie12(geometry="G0", normal_contact="paper", saturation="linear")
+    V = 80.0
+    A = st.jacobian(m, np.zeros(24), st.input_vector(m, TANGENT, V=V), step=1e-8)
+    p = PS
+    n = {k: i for i, k in enumerate(m.state_names())}
+    W0 = p["W_ext"] + p["m_w"] * G_ACC
+    f11, f12, f22, f33, a, r0, lam = p["f11"], p["f12"], p["f22"], p["f33"], p["a"], p["r0"], p["lam"]
+    rows = {
+        ("y1_dot", p["m_w"], 4e-3): {
+            "y1_dot": -2 * f11 / V, "psi1": 2 * f11, "phi1_dot": -2 * f11 * r0 / V, "psi1_dot": -2 * f12 / V,
+            "phi1": -W0, "y1": -2 * p["K_py"], "yt": 2 * p["K_py"], "psit": 2 * p["K_py"] * p["L1"],
+            "phit": 2 * p["K_py"] * p["h_T"]},
+        ("psi1_dot", p["I_wz"], 4e-3): {
+            "y1": -2 * a * lam * f33 / r0, "y1_dot": 2 * f12 / V,
+            "phi1_dot": 2 * f12 * r0 / V - p["I_wy"] * V / r0,
+            "psi1": -2 * f12 + a * lam * W0 - 2 * p["K_px"] * p["b1"] ** 2,
+            "psi1_dot": -2 * (a * a * f33 + f22) / V, "psit": 2 * p["K_px"] * p["b1"] ** 2},
+        ("yt_dot", p["m_t"], 1e-6): {
+            "y1": 2 * p["K_py"], "y2": 2 * p["K_py"], "phit": -4 * p["K_py"] * p["h_T"],
+            "yt": -(4 * p["K_py"] + 2 * p["K_sy"]), "yt_dot": -(4 * p["C_py"] + 2 * p["C_sy"])},
+        ("psit_dot", p["I_tz"], 1e-6): {
+            "psit": -(4 * p["K_py"] * p["L1"] ** 2 + 4 * p["K_px"] * p["b1"] ** 2 + 2 * p["K_sx"] * p["b2"] ** 2),
+            "psit_dot": -(4 * p["C_py"] * p["L2"] ** 2 + 4 * p["C_px"] * p["b1"] ** 2 + 2 * p["C_sx"] * p["b3"] ** 2),
+            "y1": 2 * p["K_py"] * p["L1"], "y2": -2 * p["K_py"] * p["L1"],
+            "psi1": 2 * p["K_px"] * p["b1"] ** 2, "psi2": 2 * p["K_px"] * p["b1"] ** 2},
+    }
+    for (row, inertia, rtol), coef in rows.items():
+        got = A[n[row]] * inertia
+        scale = np.max(np.abs(got))
+        for state, c in coef.items():
+            assert got[n[state]] == pytest.approx(c, rel=rtol, abs=1e-9 * scale), (row, state)
+        others = [j for j, s in enumerate(m.state_names()) if s not in coef]
+        assert np.max(np.abs(got[others])) <= 2e-3 * scale, (row, m.state_names()[others[np.argmax(np.abs(got[others]))]])
