@@ -387,16 +387,63 @@ def plot_earthquake(res, gm: GroundMotion, ref, path: str, QP_limit: float, titl
     plt.close(fig)
 
 
+# ------------------------------------------------------------------ linear stability figure
+def plot_hunting_growth(path: str, params: ParameterSet | str = "cheng2012", *,
+                        speeds: Sequence[float] | None = None) -> "object":
+    """Real part and frequency of the hunting eigenvalue against speed on tangent track (G0),
+    with the linear critical speed marked; returns the :class:`~railfmu.analysis.stability.CriticalSpeed`."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import stability as st
+
+    ps = _base_params(params)
+    m = Bogie12(ps, geometry="G0")
+    tangent = {"curvature": 0.0, "cant": 0.0}
+    Vs = np.linspace(20.0, 200.0, 61) if speeds is None else np.asarray(speeds, float)
+    lam = [st.hunting_growth(m, float(V), inputs=tangent)[1] for V in Vs]
+    cs = st.linear_critical_speed(m, 30.0, 200.0, 1e-3, inputs=tangent)
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    ax[0].plot(Vs * 3.6, [z.real for z in lam])
+    ax[0].axhline(0, color="k", lw=0.8)
+    ax[0].axvline(cs.V_kmh, color="r", ls="--", lw=1)
+    ax[0].set_xlabel("speed [km/h]")
+    ax[0].set_ylabel("Re(lambda) of the hunting mode [1/s]")
+    ax[0].set_title(f"linear critical speed {cs.V_kmh:.1f} km/h")
+    ax[1].plot(Vs * 3.6, [abs(z.imag) / (2 * math.pi) for z in lam], label="hunting mode")
+    r0, a, lm, L1 = ps["r0"], ps["a"], ps["lam"], ps["L1"]
+    L_rigid = 2 * math.pi * math.sqrt(r0 * a / lm * (1 + (L1 / a) ** 2))
+    ax[1].plot(Vs * 3.6, Vs / L_rigid, "k--", lw=0.8, label=f"rigid-bogie kinematic, L = {L_rigid:.1f} m")
+    ax[1].axvline(cs.V_kmh, color="r", ls="--", lw=1)
+    ax[1].set_xlabel("speed [km/h]")
+    ax[1].set_ylabel("frequency [Hz]")
+    ax[1].set_title(f"hunting frequency at V_cr: {cs.frequency:.2f} Hz")
+    ax[1].legend(fontsize=8)
+    for x in ax:
+        x.grid(alpha=0.3)
+    fig.suptitle("Cheng 12-DOF bogie, tangent track, G0, Table I, centred state", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return cs
+
+
 # ------------------------------------------------------------------ command line
 def main(argv: Sequence[str] | None = None) -> int:
-    """Write ``cheng_qp_speed.png/.csv`` and ``cheng_earthquake.png`` into ``--out``."""
+    """Write ``cheng_hunting_growth.png``, ``cheng_qp_speed.png/.csv`` and ``cheng_earthquake.png`` into ``--out``."""
     ap = argparse.ArgumentParser(prog="python -m railfmu.analysis.cheng_figs",
                                  description="Cheng (2012) Figs. 4-5 study and earthquake run")
     ap.add_argument("--out", default="docs/figures", help="output directory (default docs/figures)")
     ap.add_argument("--reduced", action="store_true", help="three speeds, 4 s runs")
     ap.add_argument("--skip-earthquake", action="store_true")
+    ap.add_argument("--only-linear", action="store_true", help="only the hunting-growth figure")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
+    cs = plot_hunting_growth(os.path.join(args.out, "cheng_hunting_growth.png"))
+    sys.stdout.write(f"linear critical speed {cs.V:.3f} m/s = {cs.V_kmh:.1f} km/h, {cs.frequency:.3f} Hz\n")
+    if args.only_linear:
+        return 0
     study = qp_speed_study(reduced=args.reduced, progress=True)
     write_csv(study, os.path.join(args.out, "cheng_qp_speed.csv"))
     plot_qp_panels(study, os.path.join(args.out, "cheng_qp_speed.png"))

@@ -129,12 +129,19 @@ def test_bogie_T6_stable_below_and_unstable_above_the_critical_speed(bogie_vcr):
     assert abs(bogie_vcr.eigenvalue.real) < 1e-3
 
 
-def test_bogie_hunting_wavelength_near_the_rigid_bogie_kinematic_value(bogie_vcr):
-    """Stiff primary yaw: the hunting wavelength approaches Wickens' rigid-bogie kinematic value
-    2*pi*sqrt(r0*a/lam*(1 + (L1/a)^2)) (31.9 m)."""
+def test_bogie_hunting_wavelength_rigid_bogie_limit_and_bracket(bogie_vcr):
+    """Rigid primary suspension at low speed: the kinematic wavelength of a rigid two-axle bogie,
+    2*pi*sqrt(r0*a/lam*(1 + (L1/a)^2)) = 31.9 m (Wickens 2003). Table I (elastic): between the single
+    wheelset's Klingel wavelength (15.6 m) and the rigid-bogie value."""
     r0, a, lam, L1 = PS["r0"], PS["a"], PS["lam"], PS["L1"]
-    L_rigid = 2 * math.pi * math.sqrt(r0 * a / lam * (1 + (L1 / a) ** 2))
-    assert bogie_vcr.wavelength == pytest.approx(L_rigid, rel=0.1)
+    L_klingel = 2 * math.pi * math.sqrt(r0 * a / lam)
+    L_rigid = L_klingel * math.sqrt(1 + (L1 / a) ** 2)
+    rigid = Bogie12(PS.with_overrides(K_px=1e9, K_py=1e9, f12=0.0, f22=0.0), geometry="G0")
+    V = 5.0
+    e = st.eigen(rigid, V, inputs=TANGENT)
+    f = e.values[st.hunting_mode(e, (0.05, 30.0))].imag / (2 * math.pi)
+    assert V / f == pytest.approx(L_rigid, rel=0.015)
+    assert L_klingel < bogie_vcr.wavelength < 1.05 * L_rigid
 
 
 def test_bogie_critical_speed_insensitive_to_contact_stiffness_and_saturation_variant(bogie_vcr):
