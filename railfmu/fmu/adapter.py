@@ -1,0 +1,570 @@
+"""One generic pythonfmu slave that turns any :class:`railfmu.models.base.Model` into an FMI 2.0
+co-simulation FMU.
+
+A thin class per FMU (``fmu_src/*.py``) names the model and its parameter set::
+
+    class TrackCurvature(ModelSlave):
+        model_class = track.TrackCurvature
+        parameter_set = track_layout_default
+
+Everything else is derived from the model's declarations (:mod:`railfmu.fmu.spec`):
+parameters from the set's fields (start, unit, min, max, description with the
+source), options as Integer/Boolean parameters, file names as String
+parameters, ``<state>_0`` initial conditions, the sub-step integrator, inputs,
+outputs and states (outputs that depend on no input).
+
+Behaviour the FMI standard asks for and pythonfmu leaves to the slave:
+
+* no Python exception ever leaves a callback (pythonfmu would turn it into
+  fmi2Fatal and abort hosts such as libcosim): failures are logged with status
+  error and ``do_step`` returns False (fmi2Discard);
+* parameter values are checked (range, NaN, option index, files) when
+  initialisation ends; a bad value is logged with its name, value and range and
+  every later ``do_step`` is refused, so the host sees a non-OK status and survives;
+* call-sequence checks: ``do_step`` before initialisation, at a communication
+  point other than the FMU's time, with a non-positive or non-finite step, with a
+  non-finite input, or after a fixed parameter was set during stepping, is refused
+  with a message;
+* a step that diverges (non-finite state, state beyond ``STATE_LIMITS``,
+  non-finite output, an integrator failure) is refused and the FMU stays at the
+  start of the step, so a master can retry (with the saved state) or stop;
+* the model is sub-stepped with its own internal step inside ``do_step``;
+* ``fmi2Get/SetFMUstate`` and their serialisation save and restore the whole
+  state: time, state vector, inputs, outputs, parameter values, mode, errors.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+from .. import __version__
+from ..errors import RailFmuError
+from ..integrate import RK4, Scipy
+from .spec import SOLVERS, VarSpec, build_specs, resolve_parameter_set
+
+#: Relative tolerance on the communication point [-]: |t - t_FMU| <= TIME_TOL*max(1 s, |t|) is accepted,
+#: which absorbs the round-off between masters that compute t = t0 + n*h and t += h or integer nanoseconds.
+TIME_TOL = 1e-9
+
+_STATE_FORMAT = 1
+_HASH_RE = re.compile(r'BUNDLE_HASH\s*=\s*"([0-9a-f]+)"')
+
+
+def package_hash(pkg_dir: Path) -> str:
+    """SHA-256 of a package's Python sources (relative paths and bytes, ``_bundle.py`` excluded)."""
+    h = hashlib.sha256()
+    for f in sorted(p for p in Path(pkg_dir).rglob("*.py") if "__pycache__" not in p.parts):
+        rel = f.relative_to(pkg_dir).as_posix()
+        if rel == "_bundle.py":
+            continue
+        h.update(rel.encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()
+
+
+def _own_package():
+    import importlib
+    top = __name__.split(".")[0]
+    return top, importlib.import_module(top)
+
+
+def repoint_bundle(resources: str | None) -> None:
+    """Make this FMU's ``resources/<package>`` the first place submodules of the running package are
+    looked for.
+
+    A host may load an FMU, delete its extraction directory and load another FMU
+    built from the same sources: the package (same name, same hash) is then still in
+    ``sys.modules`` but points to the deleted directory, and a submodule imported
+    later would not be found. Namespace subpackages follow their parent automatically.
+    """
+    if not resources:
+        return
+    import sys
+    top, _ = _own_package()
+    here = Path(resources) / top
+    if not here.is_dir():
+        return
+    for n, m in list(sys.modules.items()):
+        if n == top or n.startswith(top + "."):
+            path = getattr(m, "__path__", None)
+            if isinstance(path, list):
+                d = str(here.joinpath(*n.split(".")[1:]))
+                if d not in path:
+                    path.insert(0, d)
+
+
+def bundle_problem(resources: str | None) -> str | None:
+    """Why the code running this slave is not the code bundled in ``resources``, or None if it is.
+
+    The FMU's ``resources/<package>/_bundle.py`` records the hash of the sources it
+    was built from. The running package is the one ``sys.modules`` gave us: a
+    host that imported another copy of the same package name makes it differ.
+    """
+    if not resources:
+        return None
+    top, pkg = _own_package()
+    rec = Path(resources) / top / "_bundle.py"
+    if not rec.is_file():
+        return None  # not run from a built FMU (e.g. pythonfmu's build-time instantiation)
+    m = _HASH_RE.search(rec.read_text())
+    if not m:
+        return f"{rec} records no BUNDLE_HASH; rebuild the FMU"
+    expected = m.group(1)
+    import importlib
+    try:
+        own = importlib.import_module(f"{top}._bundle").BUNDLE_HASH
+    except (ImportError, AttributeError):
+        own = None
+    pkg_dir = Path(pkg.__file__).parent
+    if own is None:  # running from a source tree: hash it
+        own = package_hash(pkg_dir)
+    if own != expected:
+        return (f"this FMU was built with railfmu sources of hash {expected[:12]} (bundled in {rec.parent}), "
+                f"but the host process had already imported another {top} from {pkg_dir} (hash {own[:12]}), "
+                f"and Python runs that copy; refusing to run code the FMU was not built with. Load the FMU in "
+                f"a process that has not imported {top}, use the railfmu sources the FMU was built from, or "
+                f"rebuild it with isolation (the default), which bundles railfmu under a unique name")
+    return None
+
+
+class ModelSlave(Fmi2Slave):
+    """Generic co-simulation slave of a railfmu model; subclass it with the class attributes below."""
+
+    #: The :class:`~railfmu.models.base.Model` subclass.
+    model_class: ClassVar[type] = None  # type: ignore[assignment]
+    #: Registry name, factory or set; None: the model's ``default_parameter_set``.
+    parameter_set: ClassVar[Any] = None
+    #: Fields that may change between steps (``variability="tunable"``); all others are fixed.
+    tunable: ClassVar[tuple[str, ...]] = ()
+    #: Constant keyword arguments of the model constructor.
+    model_kwargs: ClassVar[dict] = {}
+    #: Default internal (sub-)step of the integrator [s].
+    internal_step: ClassVar[float] = 5e-4
+    #: DefaultExperiment of the modelDescription [s].
+    default_step_size: ClassVar[float] = 1e-3
+    default_stop_time: ClassVar[float] = 10.0
+
+    author = "railfmu"
+    license = "MIT"
+    version = __version__
+
+    def __init_subclass__(cls, **kw):
+        super().__init_subclass__(**kw)
+        if cls.model_class is not None:
+            if "description" not in cls.__dict__:
+                doc = (cls.model_class.__doc__ or cls.model_class.__name__).strip().splitlines()[0]
+                cls.description = doc.replace("``", "")
+            cls.default_experiment = DefaultExperiment(start_time=0.0, stop_time=cls.default_stop_time,
+                                                       step_size=cls.default_step_size)
+
+    # ------------------------------------------------------------------ construction
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        cls = type(self)
+        self._ps0 = resolve_parameter_set(cls.parameter_set if cls.parameter_set is not None
+                                          else cls.model_class.default_parameter_set)
+        self.model = cls.model_class(self._ps0, **cls.model_kwargs)
+        self.specs: list[VarSpec] = build_specs(self.model, self._ps0, tunable=tuple(cls.tunable),
+                                                internal_step=cls.internal_step)
+        self._by_name = {s.name: s for s in self.specs}
+        self._values: dict[str, Any] = {s.name: s.start for s in self.specs if s.causality == "parameter"}
+        self._active: dict[str, Any] = dict(self._values)   # values the current model was built with
+        self._nx = len(self.model.STATES)
+        self._u = [float(s.start) for s in self.specs if s.kind == "input"]
+        self._x = np.zeros(self._nx)
+        self._y = [math.nan] * len(self.model.OUTPUTS)
+        self._t0 = 0.0
+        self._t = 0.0
+        self._mode = "instantiated"       # instantiated -> init -> step -> terminated
+        self._error: str | None = None    # permanent: every do_step is refused
+        self._pending: str | None = None  # one refused do_step (a set that was not allowed)
+        self._tunable_dirty = False
+        self._preview_dirty = True
+        self._integrator = None
+        for s in self.specs:
+            self._register(s)
+        problem = None
+        try:
+            repoint_bundle(self.resources)
+            problem = bundle_problem(self.resources)
+        except Exception as e:  # noqa: BLE001 - never let an exception reach pythonfmu
+            problem = f"could not check the bundled sources: {type(e).__name__}: {e}"
+        if problem:
+            self._error = problem
+            self.log(problem, Fmi2Status.error)
+
+    def _register(self, s: VarSpec) -> None:
+        vtype = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}[s.type]
+        causality = getattr(Fmi2Causality, s.causality)
+        variability = getattr(Fmi2Variability, s.variability)
+        initial = {"parameter": Fmi2Initial.exact, "output": Fmi2Initial.calculated}.get(s.causality)
+        kw = dict(causality=causality, variability=variability, description=s.description)
+        if initial is not None:
+            kw["initial"] = initial
+        var = vtype(s.name, start=s.start, **kw)
+        name = s.name
+        if s.causality == "parameter":
+            var.getter = lambda name=name: self._values[name]
+            var.setter = lambda v, name=name: self._set_parameter(name, v)
+        elif s.kind == "input":
+            i = s.index
+            var.getter = lambda i=i: self._u[i]
+            var.setter = lambda v, i=i, name=name: self._set_input(i, name, v)
+        elif s.kind == "state":
+            i = s.index
+            var.getter = lambda i=i: self._get_state(i)
+        else:
+            i = s.index
+            var.getter = lambda i=i: self._get_output(i)
+        self.register_variable(var, nested=False)
+        if not s.settable:
+            var.setter = None
+
+    # ------------------------------------------------------------------ model description
+    def to_xml(self, model_options: dict | None = None):
+        from .xml import postprocess
+        root = super().to_xml(model_options or {})
+        return postprocess(root, self.specs)
+
+    # ------------------------------------------------------------------ messages
+    def _refuse(self, msg: str) -> bool:
+        self.log(f"{self.instance_name}: {msg}", Fmi2Status.error)
+        return False
+
+    def _warn(self, msg: str) -> None:
+        self.log(f"{self.instance_name}: {msg}", Fmi2Status.warning)
+
+    # ------------------------------------------------------------------ setters
+    def _set_parameter(self, name: str, value: Any) -> None:
+        s = self._by_name[name]
+        if self._mode == "terminated":
+            self._pending = f"parameter {name} was set after fmi2Terminate; the value {value!r} is ignored"
+            self.log(self._pending, Fmi2Status.error)
+            return
+        if self._mode == "step" and s.variability != "tunable":
+            self._pending = (f"parameter {name} is fixed and cannot be set after initialisation "
+                             f"(attempted value {value!r}); the value is ignored. Set it before "
+                             f"fmi2ExitInitializationMode")
+            self.log(f"{self.instance_name}: {self._pending}", Fmi2Status.error)
+            return
+        if s.type == "Real":
+            value = float(value)
+        elif s.type == "Integer":
+            value = int(value)
+        elif s.type == "Boolean":
+            value = bool(value)
+        else:
+            value = str(value)
+        self._values[name] = value
+        self._preview_dirty = True
+        if self._mode == "step":
+            self._tunable_dirty = True
+
+    def _set_input(self, i: int, name: str, value: float) -> None:
+        self._u[i] = float(value)
+        self._preview_dirty = True
+
+    # ------------------------------------------------------------------ configuration
+    def _configure(self) -> str | None:
+        """Build the model from the current parameter values; return an error message or None."""
+        cls = type(self)
+        overrides, options, files = {}, {}, {}
+        init: dict[str, float] = {}
+        for s in self.specs:
+            if s.causality != "parameter":
+                continue
+            v = self._values[s.name]
+            if s.kind == "field":
+                if not (isinstance(v, float) and v == s.start):
+                    overrides[s.name] = v
+            elif s.kind == "init":
+                if not math.isfinite(v):
+                    return (f"initial condition {s.name} = {v!r} {s.unit} is not finite; "
+                            f"give a finite value in {s.unit}")
+                init[s.name] = v
+            elif s.kind == "option":
+                if not (0 <= v < len(s.choices)):
+                    listing = ", ".join(f"{k} = {c}" for k, c in enumerate(s.choices))
+                    return f"option {s.name} = {v!r} is not a valid choice; use one of {listing}"
+                options[s.name] = s.choices[v]
+            elif s.kind == "boolean":
+                options[s.name] = "on" if v else "off"
+            elif s.kind == "string":
+                files[s.name] = v
+        solver = self._solver_from_values()
+        if isinstance(solver, str):
+            return solver
+        try:
+            ps = self._ps0.with_overrides(overrides, source="FMU parameter") if overrides else self._ps0
+            model = cls.model_class(ps, **cls.model_kwargs, **options, **files)
+            if self._mode != "step":
+                x0 = model.initial_state(init)
+                model.check_state(self._t, x0)
+        except RailFmuError as e:
+            return str(e)
+        except Exception as e:  # noqa: BLE001 - a model bug must not abort the host
+            return f"the model could not be built: {type(e).__name__}: {e}"
+        self.model = model
+        self._integrator = solver
+        self._active = dict(self._values)
+        if self._mode != "step":
+            self._x = np.array(x0, dtype=float)
+        return None
+
+    def _solver_from_values(self):
+        if not self._nx:
+            return None
+        k = self._values["solver"]
+        h = self._values["solver_step"]
+        rtol, atol = self._values["solver_rtol"], self._values["solver_atol"]
+        if not (0 <= k < len(SOLVERS)):
+            listing = ", ".join(f"{i} = {c}" for i, c in enumerate(SOLVERS))
+            return f"parameter solver = {k!r} is not a valid choice; use one of {listing}"
+        for n, v in (("solver_step", h), ("solver_rtol", rtol), ("solver_atol", atol)):
+            if not (math.isfinite(v) and v > 0):
+                return f"parameter {n} = {v!r} must be a finite number > 0"
+        if SOLVERS[k] == "rk4":
+            return RK4(h)
+        return Scipy(SOLVERS[k], rtol=rtol, atol=atol, max_step=h)
+
+    def _compute_outputs(self, t: float, x: np.ndarray, u: list[float]) -> list[float]:
+        y = self.model.outputs(t, x, np.asarray(u, dtype=float))
+        return [float(v) for v in y]
+
+    # ------------------------------------------------------------------ getters
+    def _preview(self) -> None:
+        """Before the end of initialisation: states and outputs from the current parameters and inputs."""
+        if not self._preview_dirty:
+            return
+        self._preview_dirty = False
+        saved = (self.model, self._integrator, dict(self._active), self._x)
+        err = self._configure()
+        if err is None:
+            try:
+                self._y = self._compute_outputs(self._t, self._x, self._u)
+            except Exception:  # noqa: BLE001 - reported when initialisation ends
+                self._y = [math.nan] * len(self._y)
+        else:
+            self.model, self._integrator, self._active, self._x = saved
+            self._x = np.full(self._nx, math.nan)
+            self._y = [math.nan] * len(self._y)
+
+    def _get_state(self, i: int) -> float:
+        if self._mode in ("instantiated", "init"):
+            self._preview()
+        return float(self._x[i])
+
+    def _get_output(self, i: int) -> float:
+        if self._mode in ("instantiated", "init"):
+            self._preview()
+        return float(self._y[i])
+
+    def _safe(self, what: str, fn, *args, default=None):
+        try:
+            return fn(*args)
+        except Exception as e:  # noqa: BLE001
+            self.log(f"{self.instance_name}: {what} failed: {type(e).__name__}: {e}", Fmi2Status.error)
+            self._pending = self._pending or f"an earlier {what} failed: {type(e).__name__}: {e}"
+            return default
+
+    def get_real(self, vrs):
+        out = self._safe("fmi2GetReal", super().get_real, vrs)
+        return out if out is not None else [math.nan] * len(vrs)
+
+    def get_integer(self, vrs):
+        out = self._safe("fmi2GetInteger", super().get_integer, vrs)
+        return out if out is not None else [0] * len(vrs)
+
+    def get_boolean(self, vrs):
+        out = self._safe("fmi2GetBoolean", super().get_boolean, vrs)
+        return out if out is not None else [False] * len(vrs)
+
+    def get_string(self, vrs):
+        out = self._safe("fmi2GetString", super().get_string, vrs)
+        return out if out is not None else [""] * len(vrs)
+
+    def _checked_set(self, what, kind, vrs, values):
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                return self._set_refused(f"{what}: there is no variable with value reference {vr}")
+            if var.setter is None:
+                return self._set_refused(f"{what}: {var.name} is an output and cannot be set")
+        self._safe(what, getattr(super(), kind), vrs, values)
+
+    def _set_refused(self, msg: str) -> None:
+        self._pending = msg
+        self.log(f"{self.instance_name}: {msg}", Fmi2Status.error)
+
+    def set_real(self, vrs, values):
+        self._checked_set("fmi2SetReal", "set_real", vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._checked_set("fmi2SetInteger", "set_integer", vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._checked_set("fmi2SetBoolean", "set_boolean", vrs, values)
+
+    def set_string(self, vrs, values):
+        self._checked_set("fmi2SetString", "set_string", vrs, values)
+
+    # ------------------------------------------------------------------ life cycle
+    def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
+        try:
+            t0 = float(start_time)
+            if not math.isfinite(t0):
+                self._error = f"fmi2SetupExperiment: start time {start_time!r} s is not finite"
+                self.log(f"{self.instance_name}: {self._error}", Fmi2Status.error)
+                return
+            self._t0 = self._t = t0
+            self._preview_dirty = True
+        except Exception as e:  # noqa: BLE001
+            self._error = f"fmi2SetupExperiment failed: {type(e).__name__}: {e}"
+            self.log(self._error, Fmi2Status.error)
+
+    def enter_initialization_mode(self):
+        if self._mode != "instantiated":
+            self._set_refused(f"fmi2EnterInitializationMode called in mode {self._mode!r}")
+            return
+        self._mode = "init"
+
+    def exit_initialization_mode(self):
+        try:
+            if self._mode != "init":
+                self._set_refused(f"fmi2ExitInitializationMode called in mode {self._mode!r}; "
+                                  "call fmi2EnterInitializationMode first")
+            err = self._configure()
+            if err is None:
+                self._y = self._compute_outputs(self._t, self._x, self._u)
+                bad = [s.name for s in self.specs if s.kind == "output" and not math.isfinite(self._y[s.index])]
+                if bad:
+                    err = f"initial outputs {', '.join(bad)} are not finite at t = {self._t:g} s"
+            if err is not None and self._error is None:
+                self._error = f"initialisation failed: {err}"
+                self.log(f"{self.instance_name}: {self._error}", Fmi2Status.error)
+            self._mode = "step"
+            self._tunable_dirty = False
+        except Exception as e:  # noqa: BLE001
+            self._error = f"initialisation failed: {type(e).__name__}: {e}"
+            self.log(self._error, Fmi2Status.error)
+            self._mode = "step"
+
+    def terminate(self):
+        self._mode = "terminated"
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        try:
+            return self._do_step(float(current_time), float(step_size))
+        except Exception as e:  # noqa: BLE001 - never Fatal
+            return self._refuse(f"doStep at t = {current_time!r} s failed: {type(e).__name__}: {e}")
+
+    def _do_step(self, t: float, h: float) -> bool:
+        if self._mode != "step":
+            return self._refuse(f"doStep called in mode {self._mode!r}; initialise the FMU first "
+                                "(fmi2EnterInitializationMode, fmi2ExitInitializationMode)")
+        if self._error:
+            return self._refuse(self._error)
+        if self._pending:
+            msg, self._pending = self._pending, None
+            return self._refuse(f"step refused: {msg}")
+        if not (math.isfinite(h) and h > 0):
+            return self._refuse(f"doStep with step size {h!r} s refused: the communication step must be "
+                                "a finite number > 0")
+        if not math.isfinite(t) or abs(t - self._t) > TIME_TOL * max(1.0, abs(self._t)):
+            return self._refuse(f"doStep at currentCommunicationPoint = {t!r} s refused: the FMU is at "
+                                f"t = {self._t!r} s; step from the FMU's current time (or restore a saved "
+                                "FMU state first)")
+        for s in self.specs:
+            if s.kind == "input" and not math.isfinite(self._u[s.index]):
+                return self._refuse(f"input {s.name} = {self._u[s.index]!r} {s.unit} at t = {t:g} s is not "
+                                    "finite; step refused")
+        if self._tunable_dirty:
+            err = self._configure()
+            if err is not None:
+                changed = [k for k in self._values if self._values[k] != self._active.get(k)]
+                for k in changed:
+                    self._values[k] = self._active[k]
+                self._tunable_dirty = False
+                return self._refuse(f"new value of {', '.join(changed)} refused (previous value kept): {err}")
+            self._tunable_dirty = False
+        t1 = t + h
+        u = np.asarray(self._u, dtype=float)
+        x1 = self._x
+        if self._nx:
+            model = self.model
+            try:
+                x1 = self._integrator.advance(lambda tt, xx: model.rhs(tt, xx, u), t, self._x, t1)
+                model.check_state(t1, x1)
+            except RailFmuError as e:
+                return self._refuse(f"step from t = {t:g} s to {t1:g} s refused, the FMU stays at t = {t:g} s: "
+                                    f"{e}")
+        y = self._compute_outputs(t1, x1, self._u)
+        bad = [s.name for s in self.specs if s.kind == "output" and not math.isfinite(y[s.index])]
+        if bad:
+            return self._refuse(f"step from t = {t:g} s to {t1:g} s refused: outputs {', '.join(bad)} are not "
+                                f"finite; the FMU stays at t = {t:g} s")
+        self._x = np.array(x1, dtype=float)
+        self._y = y
+        self._t = t1
+        return True
+
+    # ------------------------------------------------------------------ FMU state
+    def _get_fmu_state(self) -> dict:
+        try:
+            return {
+                "format": _STATE_FORMAT,
+                "fmu": type(self).__name__,
+                "mode": self._mode,
+                "t": self._t,
+                "t0": self._t0,
+                "x": [float(v) for v in self._x],
+                "u": list(self._u),
+                "y": list(self._y),
+                "values": dict(self._values),
+                "active": dict(self._active),
+                "error": self._error,
+                "pending": self._pending,
+                "tunable_dirty": self._tunable_dirty,
+            }
+        except Exception as e:  # noqa: BLE001
+            self.log(f"{self.instance_name}: fmi2GetFMUstate failed: {type(e).__name__}: {e}", Fmi2Status.error)
+            self._pending = f"fmi2GetFMUstate failed: {e}"
+            return {"format": -1}
+
+    def _set_fmu_state(self, state: dict) -> None:
+        try:
+            if not isinstance(state, dict) or state.get("format") != _STATE_FORMAT \
+                    or state.get("fmu") != type(self).__name__:
+                self._set_refused(f"fmi2SetFMUstate: the state was not saved by a {type(self).__name__} FMU "
+                                  "of this version; nothing restored")
+                return
+            rebuild = state["active"] != self._active
+            self._values = dict(state["values"])
+            if rebuild:
+                saved_mode, self._values = self._mode, dict(state["active"])
+                self._mode = "init"   # rebuild the model without touching the state vector
+                err = self._configure()
+                self._mode = saved_mode
+                self._values = dict(state["values"])
+                if err is not None:
+                    self._set_refused(f"fmi2SetFMUstate: the saved parameters no longer build a model: {err}")
+            self._mode = state["mode"]
+            self._t, self._t0 = float(state["t"]), float(state["t0"])
+            self._x = np.array(state["x"], dtype=float)
+            self._u = [float(v) for v in state["u"]]
+            self._y = [float(v) for v in state["y"]]
+            self._error, self._pending = state["error"], state["pending"]
+            self._tunable_dirty = bool(state["tunable_dirty"])
+            self._preview_dirty = self._mode in ("instantiated", "init")
+        except Exception as e:  # noqa: BLE001
+            self._set_refused(f"fmi2SetFMUstate failed: {type(e).__name__}: {e}")

@@ -1,0 +1,125 @@
+"""The FMU variables of a model, derived from its declarations once and used by
+the slave (registration), the modelDescription post-processing and the docs.
+
+Nothing here imports pythonfmu: the list is plain data.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from ..models.base import Model
+from ..parameters import ParameterSet, get_parameter_set
+from ..units import canonical
+
+#: Integrators an FMU can sub-step with (index = value of the ``solver`` parameter).
+SOLVERS: tuple[str, ...] = ("rk4", "RK45", "Radau", "BDF", "LSODA")
+#: Defaults of the adaptive solvers' tolerances (scipy's usual orders of magnitude for mm-scale states).
+DEFAULT_RTOL = 1e-6
+DEFAULT_ATOL = 1e-9
+
+
+@dataclass(frozen=True)
+class VarSpec:
+    """One FMU variable.
+
+    ``kind`` is one of ``field`` (a parameter-set field), ``init`` (an initial
+    condition not in the set), ``option`` (Integer index into the choices),
+    ``boolean`` (an on/off option), ``string`` (a file parameter), ``solver``
+    (the sub-step integrator's settings), ``input``, ``state``, ``output``.
+    """
+
+    name: str
+    kind: str
+    type: str                      # Real, Integer, Boolean, String
+    causality: str                 # parameter, input, output
+    variability: str               # fixed, tunable, continuous
+    start: object = None
+    unit: str | None = None
+    min: float | None = None
+    max: float | None = None
+    description: str = ""
+    choices: tuple[str, ...] = ()
+    index: int = -1                # position in the state / input / output vector
+    feedthrough: bool = False      # an output that depends directly on the inputs
+
+    @property
+    def settable(self) -> bool:
+        return self.causality in ("parameter", "input")
+
+
+def resolve_parameter_set(source) -> ParameterSet:
+    """A :class:`ParameterSet` from a registry name, a factory or a set."""
+    if isinstance(source, ParameterSet):
+        return source
+    if isinstance(source, str):
+        return get_parameter_set(source)
+    if callable(source):
+        return source()
+    raise TypeError(f"parameter_set must be a name, a factory or a ParameterSet, not {source!r}")
+
+
+def _finite(v: float) -> float | None:
+    return v if math.isfinite(v) else None
+
+
+def build_specs(model: Model, ps: ParameterSet, *, tunable: tuple[str, ...] = (),
+                internal_step: float = 5e-4) -> list[VarSpec]:
+    """The variables of the FMU of ``model`` (an instance built with ``ps``), in value-reference order:
+    parameters (set fields, missing initial conditions, options, files, solver), inputs, states, outputs."""
+    specs: list[VarSpec] = []
+    state_names = model.state_names()
+    unknown = [n for n in tunable if n not in ps]
+    if unknown:
+        raise ValueError(f"tunable names {unknown} are not fields of parameter set {ps.name!r}")
+    for f in ps.fields.values():
+        r = f.range
+        specs.append(VarSpec(
+            f.name, "field", "Real", "parameter", "tunable" if f.name in tunable else "fixed", f.value,
+            canonical(f.unit), _finite(r.low), _finite(r.high),
+            f"{f.description}; valid {r}; source: {f.source}"))
+    for i, s in enumerate(model.STATES):
+        n0 = f"{s.name}_0"
+        if n0 not in ps:
+            specs.append(VarSpec(n0, "init", "Real", "parameter", "fixed", 0.0, canonical(s.unit), None, None,
+                                 f"initial value of {s.name} ({s.description})", index=i))
+    for o in model.OPTIONS:
+        if o.is_boolean:
+            specs.append(VarSpec(o.name, "boolean", "Boolean", "parameter", "fixed", o.default == "on",
+                                 description=f"{o.description} (false = off, true = on)", choices=o.choices))
+        else:
+            listing = ", ".join(f"{k} = {c}" for k, c in enumerate(o.choices))
+            specs.append(VarSpec(o.name, "option", "Integer", "parameter", "fixed", o.choices.index(o.default),
+                                 None, 0, len(o.choices) - 1, f"{o.description} ({listing})", choices=o.choices))
+    for fp in getattr(model, "FILES", ()):
+        specs.append(VarSpec(fp.name, "string", "String", "parameter", "fixed", fp.default,
+                             description=fp.description))
+    if state_names:
+        listing = ", ".join(f"{k} = {c}" for k, c in enumerate(SOLVERS))
+        specs += [
+            VarSpec("solver", "solver", "Integer", "parameter", "fixed", 0, None, 0, len(SOLVERS) - 1,
+                    f"integrator that sub-steps the model inside each communication step ({listing})",
+                    choices=SOLVERS),
+            VarSpec("solver_step", "solver", "Real", "parameter", "fixed", float(internal_step), "s", 0.0, None,
+                    "internal step of rk4, largest step of the adaptive solvers; independent of the "
+                    "communication step"),
+            VarSpec("solver_rtol", "solver", "Real", "parameter", "fixed", DEFAULT_RTOL, "1", 0.0, None,
+                    "relative tolerance of the adaptive solvers (unused by rk4)"),
+            VarSpec("solver_atol", "solver", "Real", "parameter", "fixed", DEFAULT_ATOL, None, 0.0, None,
+                    "absolute tolerance of the adaptive solvers, in the states' SI units (unused by rk4)"),
+        ]
+    u0 = model.default_inputs()
+    for i, v in enumerate(model.INPUTS):
+        specs.append(VarSpec(v.name, "input", "Real", "input", "continuous", float(u0[i]), canonical(v.unit),
+                             description=v.description, index=i))
+    for i, v in enumerate(model.STATES):
+        specs.append(VarSpec(v.name, "state", "Real", "output", "continuous", None, canonical(v.unit),
+                             description=f"state: {v.description}", index=i))
+    for i, v in enumerate(model.OUTPUTS):
+        specs.append(VarSpec(v.name, "output", "Real", "output", "continuous", None, canonical(v.unit),
+                             description=v.description, index=i, feedthrough=bool(v.feedthrough)))
+    names = [s.name for s in specs]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ValueError(f"model {model.name!r}: FMU variable names {dup} are used twice "
+                         "(a parameter, option, input, state or output share a name)")
+    return specs

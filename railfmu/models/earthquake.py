@@ -1,0 +1,243 @@
+"""Ground acceleration as a signal source: a scaled record or a synthetic Kanai-Tajimi motion.
+
+The model has no states; its outputs ``a_gy(t)``, ``a_gz(t)`` are the ground
+acceleration, in the track frame, at the time asked for (so at each
+communication point of an FMU), interpolated linearly between the record's
+samples. Before the start delay and after the record's end the ground is at rest.
+
+Sources of the motion, in order of precedence:
+
+* ``record_file``: a PEER NGA ``.AT2`` file (one component, in g; used as
+  ``a_y``; ``record_file_z`` may name a second ``.AT2`` file for ``a_z``) or a
+  CSV file with columns ``time [s], a_y [m/s2][, a_z [m/s2]]``;
+* no file: a synthetic record. Unit white noise, sampled every ``dt_gen`` and
+  held over each sample, drives the Kanai-Tajimi ground filter
+  ``xf'' + 2 zeta_g omega_g xf' + omega_g^2 xf = -w``; the ground acceleration
+  ``a = -(2 zeta_g omega_g xf' + omega_g^2 xf)`` is multiplied by the envelope
+  ``(t/t_rise)^2`` (build-up), ``1`` (strong motion, up to ``t_strong``),
+  ``exp(-c_decay (t - t_strong))`` (decay). The vertical component is an
+  independent realisation. The generator is seeded, so a record is reproducible.
+
+With ``scaling = pga`` the lateral peak is scaled to ``pga`` (the vertical
+component by the same factor for a file; to ``vh_ratio*pga`` for the synthetic
+record); ``scaling = record`` keeps a file's amplitudes (the synthetic record is
+always scaled, its white-noise intensity having no physical meaning).
+
+References
+----------
+K. Kanai (1957); H. Tajimi (1960): the filtered white-noise ground model.
+P. C. Jennings, G. W. Housner, N. C. Tsai (1968): the amplitude envelope.
+PEER NGA database file format (``.AT2``: four header lines, the fourth with
+``NPTS`` and ``DT``, then accelerations in g).
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..errors import ModelError, ParameterError
+from ..parameters import ParameterSet
+from ..units import G_ACC
+from .base import Model, Option, Var
+from .track import FileParameter
+
+_NPTS_RE = re.compile(r"NPTS\s*=\s*(\d+)", re.IGNORECASE)
+_DT_RE = re.compile(r"DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)
+
+
+def _default_earthquake() -> ParameterSet:
+    from ..parameters.earthquake import earthquake_default
+    return earthquake_default()
+
+
+def read_at2(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read a PEER NGA ``.AT2`` acceleration file.
+
+    Returns
+    -------
+    t : ndarray
+        Sample times [s], from 0 at interval ``DT``.
+    a : ndarray
+        Acceleration [m/s2] (the file is in g; multiplied by :data:`railfmu.units.G_ACC`).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"earthquake record {str(p)!r} does not exist (working directory {Path.cwd()}); "
+                         "give an existing PEER .AT2 or CSV file")
+    lines = p.read_text(errors="replace").splitlines()
+    if len(lines) < 5:
+        raise ModelError(f"earthquake record {str(p)!r} is too short for a PEER .AT2 file "
+                         "(four header lines, then data)")
+    head = lines[3]
+    m_n, m_dt = _NPTS_RE.search(head), _DT_RE.search(head)
+    if m_n and m_dt:
+        npts, dt = int(m_n.group(1)), float(m_dt.group(1))
+    else:  # old NGA layout: "npts dt NPTS, DT"
+        nums = re.findall(r"[0-9.eE+-]+", head)
+        try:
+            npts, dt = int(float(nums[0])), float(nums[1])
+        except (IndexError, ValueError):
+            raise ModelError(f"earthquake record {str(p)!r}: line 4 {head!r} gives no NPTS and DT") from None
+    if not (npts > 1 and dt > 0 and math.isfinite(dt)):
+        raise ModelError(f"earthquake record {str(p)!r}: NPTS = {npts} and DT = {dt} s must be > 1 and > 0")
+    vals: list[float] = []
+    for ln in lines[4:]:
+        for tok in ln.replace(",", " ").split():
+            try:
+                vals.append(float(tok))
+            except ValueError:
+                raise ModelError(f"earthquake record {str(p)!r}: {tok!r} is not a number") from None
+    if len(vals) < npts:
+        raise ModelError(f"earthquake record {str(p)!r} announces NPTS = {npts} but holds {len(vals)} values")
+    a = np.asarray(vals[:npts]) * G_ACC
+    if not np.all(np.isfinite(a)):
+        raise ModelError(f"earthquake record {str(p)!r} holds non-finite accelerations")
+    return dt * np.arange(npts), a
+
+
+def read_csv_record(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Read a CSV record ``time [s], a_y [m/s2][, a_z [m/s2]]`` (header and ``#`` lines skipped)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(f"earthquake record {str(p)!r} does not exist (working directory {Path.cwd()}); "
+                         "give an existing PEER .AT2 or CSV file")
+    rows: list[list[float]] = []
+    for lineno, line in enumerate(p.read_text().splitlines(), 1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        try:
+            vals = [float(tok) for tok in text.replace(";", ",").split(",")]
+        except ValueError:
+            if rows:
+                raise ModelError(f"earthquake record {str(p)!r}, line {lineno}: {text!r} is not numbers") from None
+            continue
+        if len(vals) not in (2, 3) or (rows and len(vals) != len(rows[0])):
+            raise ModelError(f"earthquake record {str(p)!r}, line {lineno}: expected 2 or 3 columns "
+                             "(time, a_y[, a_z]) on every row")
+        rows.append(vals)
+    if len(rows) < 2:
+        raise ModelError(f"earthquake record {str(p)!r} holds fewer than two samples")
+    arr = np.asarray(rows)
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(f"earthquake record {str(p)!r} holds non-finite values")
+    t = arr[:, 0]
+    if np.any(np.diff(t) <= 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise ModelError(f"earthquake record {str(p)!r}: time must increase strictly, but t = {t[k + 1]!r} s "
+                         f"follows t = {t[k]!r} s")
+    az = arr[:, 2] if arr.shape[1] == 3 else np.zeros(len(t))
+    return t, arr[:, 1], az
+
+
+def kanai_tajimi(n: int, dt: float, omega_g: float, zeta_g: float, rng: np.random.Generator) -> np.ndarray:
+    """Kanai-Tajimi ground acceleration at ``n`` samples ``k*dt`` for unit white noise held per sample.
+
+    The filter is discretised exactly for a piecewise-constant input (zero-order hold).
+    """
+    A = np.array([[0.0, 1.0], [-omega_g ** 2, -2.0 * zeta_g * omega_g]])
+    B = np.array([0.0, -1.0])
+    Ad = expm(A * dt)
+    Bd = np.linalg.solve(A, (Ad - np.eye(2)) @ B)
+    w = rng.standard_normal(n)
+    z = np.zeros(2)
+    out = np.empty(n)
+    c = np.array([-omega_g ** 2, -2.0 * zeta_g * omega_g])
+    for k in range(n):
+        out[k] = c @ z
+        z = Ad @ z + Bd * w[k]
+    return out
+
+
+def envelope(t: np.ndarray, t_rise: float, t_strong: float, c_decay: float) -> np.ndarray:
+    """Jennings-Housner-Tsai amplitude envelope (1 on the strong-motion plateau)."""
+    return np.where(t < t_rise, (t / t_rise) ** 2,
+                    np.where(t <= t_strong, 1.0, np.exp(-c_decay * (t - t_strong))))
+
+
+class Earthquake(Model):
+    """Ground acceleration ``a_gy``, ``a_gz`` [m/s2] from a record file or a synthetic Kanai-Tajimi motion."""
+
+    name: ClassVar[str] = "Earthquake"
+    STATES = ()
+    INPUTS = ()
+    OUTPUTS = (
+        Var("a_gy", "m/s2", "lateral ground acceleration in the track frame (+y to the left)", feedthrough=False),
+        Var("a_gz", "m/s2", "vertical ground acceleration in the track frame (+z up)", feedthrough=False),
+    )
+    OPTIONS = (Option("scaling", "pga: scale the lateral peak to pga; record: keep a file's amplitudes",
+                      ("pga", "record"), "pga"),)
+    FILES: ClassVar[tuple[FileParameter, ...]] = (
+        FileParameter("record_file", "ground-motion record: PEER .AT2 (in g, lateral) or CSV "
+                                     "time [s], a_y [m/s2][, a_z [m/s2]]; empty: synthetic Kanai-Tajimi motion"),
+        FileParameter("record_file_z", "optional second PEER .AT2 file with the vertical component"),
+    )
+    default_parameter_set = "earthquake"
+
+    def __init__(self, params: ParameterSet | str | None = None, *, record_file: str = "",
+                 record_file_z: str = "", **options: str):
+        if params is None:
+            params = _default_earthquake()
+        self.record_file = str(record_file or "")
+        self.record_file_z = str(record_file_z or "")
+        super().__init__(params, **options)
+
+    def setup(self) -> None:
+        p = self.params
+        if p["t_strong"] < p["t_rise"]:
+            raise ParameterError(f"earthquake: t_strong = {p['t_strong']!r} s must be >= t_rise = "
+                                 f"{p['t_rise']!r} s (the plateau follows the build-up)")
+        if p["seed"] != int(p["seed"]):
+            raise ParameterError(f"earthquake: seed = {p['seed']!r} must be an integer")
+        scale_to_pga = self.options["scaling"] == "pga"
+        if self.record_file:
+            if self.record_file.lower().endswith(".at2"):
+                t, ay = read_at2(self.record_file)
+                az = np.zeros(len(t))
+            else:
+                t, ay, az = read_csv_record(self.record_file)
+            if self.record_file_z:
+                tz, az_raw = read_at2(self.record_file_z)
+                az = np.interp(t, tz, az_raw, left=0.0, right=0.0)
+            peak = float(np.max(np.abs(ay)))
+            if scale_to_pga:
+                if peak == 0.0:
+                    raise ModelError(f"earthquake record {self.record_file!r} has no lateral motion; "
+                                     "it cannot be scaled to pga (use scaling = record)")
+                f = p["pga"] / peak
+                ay, az = ay * f, az * f
+        else:
+            dt = p["dt_gen"]
+            n = int(math.floor(p["duration"] / dt + 1e-9)) + 1
+            t = dt * np.arange(n)
+            rng = np.random.default_rng(int(p["seed"]))
+            env = envelope(t, p["t_rise"], p["t_strong"], p["c_decay"])
+            ay = kanai_tajimi(n, dt, p["omega_g"], p["zeta_g"], rng) * env
+            az = kanai_tajimi(n, dt, p["omega_g"], p["zeta_g"], rng) * env
+            ay *= p["pga"] / float(np.max(np.abs(ay)))
+            az *= p["vh_ratio"] * p["pga"] / float(np.max(np.abs(az)))
+        self.t_rec = np.asarray(t, dtype=float)
+        self.a_rec = np.vstack([ay, az]).astype(float)
+        self._t_delay = p["t_delay"]
+        self._t_last = float(self.t_rec[-1])
+
+    def acceleration(self, t: float) -> tuple[float, float]:
+        """Ground acceleration ``(a_gy, a_gz)`` [m/s2] at time ``t`` [s]."""
+        tau = t - self._t_delay
+        if tau < self.t_rec[0] or tau > self._t_last:
+            return 0.0, 0.0
+        return (float(np.interp(tau, self.t_rec, self.a_rec[0])),
+                float(np.interp(tau, self.t_rec, self.a_rec[1])))
+
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """No states."""
+        return np.zeros(0)
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``[a_gy, a_gz]`` at ``t`` [m/s2]."""
+        return np.array(self.acceleration(t))

@@ -1,0 +1,202 @@
+"""Track layout as a signal source: curvature and cant along the distance travelled.
+
+The layout is a sequence of straight, transition and circular pieces. In a
+clothoid transition the curvature grows linearly with distance (that is what
+makes it a clothoid), and the cant is run out linearly along the same length,
+so both are piecewise-linear functions of the arc position ``s``. The model
+integrates ``ds/dt = V`` and outputs ``kappa(s)`` and ``phi_se(s)``.
+
+Sign convention (``shared/model_spec.md`` 0.1): a curve whose centre is on the
+right (the left rail is the outer, high rail) has ``kappa > 0`` and
+``phi_se > 0``; a left-hand curve has both negative.
+
+References
+----------
+V. K. Garg, R. V. Dukkipati, *Dynamics of Railway Vehicle Systems*, Academic
+Press (1984), ch. 6 (curving; transitions with linear curvature and cant).
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar, Sequence
+
+import numpy as np
+
+from ..errors import ModelError
+from ..parameters import ParameterSet
+from ..units import kmh
+from .base import Model, Option, Var
+
+#: Largest |curvature| a layout file may give [1/m] (a 1 m radius: far beyond any track).
+MAX_FILE_CURVATURE = 1.0
+#: Largest |cant angle| a layout file may give [rad] (about 0.25 rad = 360 mm on standard gauge: none larger exists).
+MAX_FILE_CANT = 0.25
+
+
+@dataclass(frozen=True)
+class FileParameter:
+    """A text parameter of a model (a file name); an FMU exports it as a String parameter.
+
+    ``default`` empty means "no file": the model then uses its numeric parameters.
+    """
+
+    name: str
+    description: str
+    default: str = ""
+
+
+def _default_layout() -> ParameterSet:
+    from ..parameters.track_layout import track_layout_default
+    return track_layout_default()
+
+
+class Layout:
+    """A piecewise-linear curvature and cant profile along the arc position.
+
+    Parameters
+    ----------
+    s : sequence of float
+        Strictly increasing arc positions of the break points [m].
+    curvature, cant : sequence of float
+        Signed curvature [1/m] and cant angle [rad] at the break points. Between
+        break points both vary linearly; before the first and after the last
+        they are held.
+    """
+
+    def __init__(self, s: Sequence[float], curvature: Sequence[float], cant: Sequence[float]):
+        self.s = [float(v) for v in s]
+        self.k = [float(v) for v in curvature]
+        self.c = [float(v) for v in cant]
+        if not (len(self.s) == len(self.k) == len(self.c)) or not self.s:
+            raise ModelError("track layout: s, curvature and cant need the same, non-zero number of points")
+        for name, arr in (("s", self.s), ("curvature", self.k), ("cant", self.c)):
+            bad = [v for v in arr if not math.isfinite(v)]
+            if bad:
+                raise ModelError(f"track layout: {name} contains the non-finite value {bad[0]!r}; "
+                                 "give finite numbers")
+        for a, b in zip(self.s, self.s[1:]):
+            if not b > a:
+                raise ModelError(f"track layout: arc positions must increase strictly, but s = {b!r} m "
+                                 f"follows s = {a!r} m; sort the rows or remove duplicates")
+
+    def at(self, s: float) -> tuple[float, float]:
+        """Curvature [1/m] and cant [rad] at arc position ``s`` [m]."""
+        ss = self.s
+        if s <= ss[0]:
+            return self.k[0], self.c[0]
+        if s >= ss[-1]:
+            return self.k[-1], self.c[-1]
+        i = bisect.bisect_right(ss, s) - 1
+        w = (s - ss[i]) / (ss[i + 1] - ss[i])
+        return (self.k[i] + w * (self.k[i + 1] - self.k[i]),
+                self.c[i] + w * (self.c[i + 1] - self.c[i]))
+
+    @classmethod
+    def from_parameters(cls, ps: ParameterSet, direction: str) -> "Layout":
+        """Tangent, clothoid, circular curve, clothoid, tangent from the ``track_layout`` fields."""
+        sign = 1.0 if direction == "right" else -1.0
+        k = sign / ps["R"]
+        c = sign * ps["phi_c"]
+        s1 = ps["L_tan"]
+        s2 = s1 + ps["L_tr1"]
+        s3 = s2 + ps["L_circ"]
+        s4 = s3 + ps["L_tr2"]
+        pts = [(0.0, 0.0, 0.0), (s1, 0.0, 0.0), (s2, k, c), (s3, k, c), (s4, 0.0, 0.0)]
+        # zero-length pieces give coincident break points: the step is then a jump; keep the later value
+        out: list[tuple[float, float, float]] = []
+        for p in pts:
+            if out and p[0] <= out[-1][0]:
+                out[-1] = p
+            else:
+                out.append(p)
+        if len(out) == 1:
+            out.append((out[0][0] + 1.0, out[0][1], out[0][2]))
+        return cls([p[0] for p in out], [p[1] for p in out], [p[2] for p in out])
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "Layout":
+        """Read a layout file: rows ``s, curvature, cant`` in m, 1/m, rad.
+
+        Lines starting with ``#`` and a header line that does not parse as numbers are skipped.
+        """
+        p = Path(path)
+        if not p.is_file():
+            raise ModelError(f"track layout file {str(p)!r} does not exist (working directory {Path.cwd()}); "
+                             "give an existing CSV file with columns s [m], curvature [1/m], cant [rad]")
+        rows: list[tuple[float, float, float]] = []
+        for lineno, line in enumerate(p.read_text().splitlines(), 1):
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            parts = [t.strip() for t in text.replace(";", ",").split(",")]
+            try:
+                vals = [float(t) for t in parts]
+            except ValueError:
+                if rows:
+                    raise ModelError(f"track layout file {str(p)!r}, line {lineno}: {text!r} is not three "
+                                     "numbers s, curvature, cant") from None
+                continue  # header
+            if len(vals) != 3:
+                raise ModelError(f"track layout file {str(p)!r}, line {lineno}: expected 3 columns "
+                                 f"(s, curvature, cant), found {len(vals)}")
+            rows.append((vals[0], vals[1], vals[2]))
+        if not rows:
+            raise ModelError(f"track layout file {str(p)!r} holds no data rows")
+        for s, k, c in rows:
+            if abs(k) > MAX_FILE_CURVATURE:
+                raise ModelError(f"track layout file {str(p)!r}: curvature {k!r} 1/m at s = {s!r} m exceeds "
+                                 f"{MAX_FILE_CURVATURE} 1/m; curvature is 1/R in 1/m, not R")
+            if abs(c) > MAX_FILE_CANT:
+                raise ModelError(f"track layout file {str(p)!r}: cant {c!r} rad at s = {s!r} m exceeds "
+                                 f"{MAX_FILE_CANT} rad; cant is an angle in rad")
+        return cls([r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows])
+
+
+class TrackCurvature(Model):
+    """Track curvature and cant along the distance travelled at speed ``V``.
+
+    The layout comes from the parameters (tangent ``L_tan``, clothoid ``L_tr1``,
+    circular curve ``L_circ`` of radius ``R`` and cant ``phi_c``, clothoid
+    ``L_tr2``, then tangent) or, when ``layout_file`` names a CSV file, from its
+    rows ``s, curvature, cant`` (signed as given; ``direction`` then does not apply).
+    """
+
+    name: ClassVar[str] = "TrackCurvature"
+    STATES = (Var("s", "m", "arc position along the track (distance travelled)"),)
+    INPUTS = (Var("V", "m/s", "forward speed (default 300 km/h, the top of Cheng's range)", start=kmh(300.0)),)
+    OUTPUTS = (
+        Var("curvature", "1/m", "signed track curvature 1/R at s (> 0: curve centre on the right)",
+            feedthrough=False),
+        Var("cant", "rad", "signed cant angle at s (> 0: left rail raised)", feedthrough=False),
+    )
+    OPTIONS = (Option("direction", "side of the curve centre for the parametric layout", ("right", "left"),
+                      "right"),)
+    FILES: ClassVar[tuple[FileParameter, ...]] = (
+        FileParameter("layout_file", "CSV layout (s [m], curvature [1/m], cant [rad]); empty: use the parameters"),
+    )
+    default_parameter_set = "track_layout"
+
+    def __init__(self, params: ParameterSet | str | None = None, *, layout_file: str = "", **options: str):
+        if params is None:
+            params = _default_layout()
+        self.layout_file = str(layout_file or "")
+        super().__init__(params, **options)
+
+    def setup(self) -> None:
+        if self.layout_file:
+            self.layout = Layout.from_csv(self.layout_file)
+        else:
+            self.layout = Layout.from_parameters(self.params, self.options["direction"])
+        self._out = np.zeros(2)
+
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``ds/dt = V`` [m/s]."""
+        return np.array([u[0]])
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Curvature [1/m] and cant [rad] at ``s = x[0]``."""
+        k, c = self.layout.at(float(x[0]))
+        return np.array([k, c])
