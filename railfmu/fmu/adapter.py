@@ -54,6 +54,9 @@ from .spec import SOLVERS, VarSpec, build_specs, resolve_parameter_set
 #: which absorbs the round-off between masters that compute t = t0 + n*h and t += h or integer nanoseconds.
 TIME_TOL = 1e-9
 
+#: Internal step [s] of a model that declares no DEFAULT_STEP (the integrate.simulate default).
+FALLBACK_STEP = 5e-4
+
 _STATE_FORMAT = 1
 _HASH_RE = re.compile(r'BUNDLE_HASH\s*=\s*"([0-9a-f]+)"')
 
@@ -148,8 +151,8 @@ class ModelSlave(Fmi2Slave):
     tunable: ClassVar[tuple[str, ...]] = ()
     #: Constant keyword arguments of the model constructor.
     model_kwargs: ClassVar[dict] = {}
-    #: Default internal (sub-)step of the integrator [s].
-    internal_step: ClassVar[float] = 5e-4
+    #: Default internal (sub-)step of the integrator [s]; None: the model's ``DEFAULT_STEP`` if it has one.
+    internal_step: ClassVar[float | None] = None
     #: DefaultExperiment of the modelDescription [s].
     default_step_size: ClassVar[float] = 1e-3
     default_stop_time: ClassVar[float] = 10.0
@@ -175,7 +178,8 @@ class ModelSlave(Fmi2Slave):
                                           else cls.model_class.default_parameter_set)
         self.model = cls.model_class(self._ps0, **cls.model_kwargs)
         self.specs: list[VarSpec] = build_specs(self.model, self._ps0, tunable=tuple(cls.tunable),
-                                                internal_step=cls.internal_step)
+                                                internal_step=cls.internal_step or getattr(
+                                                    cls.model_class, "DEFAULT_STEP", FALLBACK_STEP))
         self._by_name = {s.name: s for s in self.specs}
         self._values: dict[str, Any] = {s.name: s.start for s in self.specs if s.causality == "parameter"}
         self._active: dict[str, Any] = dict(self._values)   # values the current model was built with

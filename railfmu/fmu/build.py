@@ -142,10 +142,8 @@ def build_fmu(script: str | Path, out_dir: str | Path, *, package_dir: str | Pat
         text = script.read_text()
         if isolate:
             text = rewrite_imports(text, name, str(script))
-            tag = hashlib.sha256((digest + text).encode()).hexdigest()[:10]
-            module = f"{script.stem}_{tag}"
-        else:
-            module = script.stem
+        # a slave module name of its own per build, so that two builds of one FMU never share a module
+        module = f"{script.stem}_{hashlib.sha256((digest + text).encode()).hexdigest()[:10]}"
         text = _PREAMBLE.format(name=name) + text
         staged = stage / f"{module}.py"
         staged.write_text(text)
@@ -161,7 +159,7 @@ def build_fmu(script: str | Path, out_dir: str | Path, *, package_dir: str | Pat
         finally:
             sys.path[:] = before_path
             for m in set(sys.modules) - before_mods:
-                if m == module or m == name or m.startswith(name + ".") and name != PACKAGE:
+                if m == module or (name != PACKAGE and (m == name or m.startswith(name + "."))):
                     del sys.modules[m]
     return Path(fmu)
 
