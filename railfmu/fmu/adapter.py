@@ -94,6 +94,8 @@ def repoint_bundle(resources: str | None) -> None:
         return
     import sys
     top, _ = _own_package()
+    if not re.fullmatch(r"railfmu_b[0-9a-f]{12}", top):
+        return  # not an isolated bundle: never redirect a host's package
     here = Path(resources) / top
     if not here.is_dir():
         return
@@ -123,13 +125,13 @@ def bundle_problem(resources: str | None) -> str | None:
     if not m:
         return f"{rec} records no BUNDLE_HASH; rebuild the FMU"
     expected = m.group(1)
-    import importlib
-    try:
-        own = importlib.import_module(f"{top}._bundle").BUNDLE_HASH
-    except (ImportError, AttributeError):
-        own = None
     pkg_dir = Path(pkg.__file__).parent
-    if own is None:  # running from a source tree: hash it
+    if re.fullmatch(r"railfmu_b[0-9a-f]{12}", top):   # an isolated bundle: the name is the hash
+        own, expected = top[len("railfmu_b"):], expected[:12]
+    elif (pkg_dir / "_bundle.py").is_file():          # a plain bundle, possibly another FMU's
+        m_own = _HASH_RE.search((pkg_dir / "_bundle.py").read_text())
+        own = m_own.group(1) if m_own else ""
+    else:                                              # a source tree: hash it
         own = package_hash(pkg_dir)
     if own != expected:
         return (f"this FMU was built with railfmu sources of hash {expected[:12]} (bundled in {rec.parent}), "
@@ -199,8 +201,9 @@ class ModelSlave(Fmi2Slave):
             self._register(s)
         problem = None
         try:
-            repoint_bundle(self.resources)
             problem = bundle_problem(self.resources)
+            if problem is None:
+                repoint_bundle(self.resources)
         except Exception as e:  # noqa: BLE001 - never let an exception reach pythonfmu
             problem = f"could not check the bundled sources: {type(e).__name__}: {e}"
         if problem:

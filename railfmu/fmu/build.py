@@ -111,6 +111,15 @@ del _n, _m
 # -------------------------------------------------------------------------------------------------
 '''
 
+_PREAMBLE_PLAIN = '''# --- written by railfmu.fmu.build ---------------------------------------------------------------
+# pythonfmu 0.7 re-executes this file in the module's globals at every fmi2Instantiate and then
+# releases one reference to the globals dict that it never took: after a few instances the dict
+# is freed and the host crashes. Taking one reference per execution keeps the count balanced.
+import ctypes as _ctypes
+_ctypes.pythonapi.Py_IncRef(_ctypes.py_object(globals()))
+# -------------------------------------------------------------------------------------------------
+'''
+
 
 def build_fmu(script: str | Path, out_dir: str | Path, *, package_dir: str | Path | None = None,
               isolate: bool = True) -> Path:
@@ -144,7 +153,7 @@ def build_fmu(script: str | Path, out_dir: str | Path, *, package_dir: str | Pat
             text = rewrite_imports(text, name, str(script))
         # a slave module name of its own per build, so that two builds of one FMU never share a module
         module = f"{script.stem}_{hashlib.sha256((digest + text).encode()).hexdigest()[:10]}"
-        text = _PREAMBLE.format(name=name) + text
+        text = (_PREAMBLE.format(name=name) if isolate else _PREAMBLE_PLAIN) + text
         staged = stage / f"{module}.py"
         staged.write_text(text)
         before_path = list(sys.path)
