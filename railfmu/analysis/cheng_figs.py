@@ -7,7 +7,7 @@
   10/50 kN*s/m); :func:`plot_qp_panels` draws the four panels of the paper
   with the safe/dangerous boundary at ``QP_limit``; :func:`write_csv`.
 * :func:`synthetic_ground_motion` -- a seeded, enveloped Kanai-Tajimi ground
-  acceleration (lateral and vertical), sampled at the paper's 5 ms.
+  acceleration (lateral and vertical) from the ``Earthquake`` signal model.
 * :func:`earthquake_run` / :func:`plot_earthquake` -- the bogie on the curve
   under that record, Q/P against time.
 
@@ -244,91 +244,58 @@ def plot_qp_panels(study: QPStudy, path: str,
 
 
 # ------------------------------------------------------------------ earthquake
-#: Kanai-Tajimi ground frequency for firm soil [rad/s] (Kanai 1957, as used by Tajimi 1960).
-KT_OMEGA_G = 15.6
-#: Kanai-Tajimi ground damping ratio for firm soil [-] (Kanai 1957, as used by Tajimi 1960).
-KT_ZETA_G = 0.6
-#: Jennings et al. (1968) envelope: rise time, end of strong motion [s], decay rate [1/s]
-#: (their class "B" moderate record, scaled to a 20 s record).
-ENV_T1, ENV_T2, ENV_DECAY = 2.0, 8.0, 0.35
 #: Peak lateral ground acceleration of the scenario [m/s2]: 0.2 g, the design PGA of a
 #: high-seismicity zone (Eurocode 8 reference PGA 0.2-0.3 g); a scenario choice, not a
-#: property of the bogie.
+#: property of the bogie. The rest of the record (Kanai-Tajimi filter, Jennings envelope,
+#: vertical/lateral ratio, delay) is the ``earthquake`` parameter set's.
 EQ_PGA_LATERAL = 0.2 * G_ACC
-#: Ratio of the peak vertical to the peak lateral ground acceleration [-] (the 2/3 rule of
-#: thumb of seismic codes, e.g. Newmark & Hall 1982).
-EQ_VERTICAL_RATIO = 2.0 / 3.0
 
 
 @dataclass(frozen=True)
 class GroundMotion:
-    """A ground-acceleration record in track axes, sampled at ``dt``.
+    """A ground-acceleration record in track axes, sampled at ``dt`` (for plots and reports).
 
     Attributes
     ----------
     t : ndarray
-        Sample times [s].
+        Sample times [s] (simulation time, the record's start delay included).
     a_gy, a_gz : ndarray
         Lateral and vertical ground accelerations [m/s2].
     seed : int
+    source : Earthquake
+        The signal model that produced it (``source.acceleration(t)`` interpolates linearly).
     """
 
     t: np.ndarray
     a_gy: np.ndarray
     a_gz: np.ndarray
     seed: int
-
-    def at(self, t: float) -> tuple[float, float]:
-        """Linearly interpolated ``(a_gy, a_gz)`` [m/s2] at time ``t`` (0 outside the record)."""
-        if t <= self.t[0] or t >= self.t[-1]:
-            return 0.0, 0.0
-        return float(np.interp(t, self.t, self.a_gy)), float(np.interp(t, self.t, self.a_gz))
+    source: object = None
 
 
-def _kanai_tajimi(noise: np.ndarray, dt: float, omega: float, zeta: float) -> np.ndarray:
-    """Absolute acceleration of a Kanai-Tajimi soil filter driven by ``noise`` (exact ZOH discretisation)."""
-    from scipy.signal import cont2discrete, lfilter
-    num = [2 * zeta * omega, omega * omega]
-    den = [1.0, 2 * zeta * omega, omega * omega]
-    bd, ad, _ = cont2discrete((num, den), dt, method="zoh")
-    return lfilter(np.ravel(bd), ad, noise)
+def synthetic_ground_motion(duration: float = 20.0, *, pga_lateral: float = EQ_PGA_LATERAL, seed: int = 2012,
+                            params: ParameterSet | None = None) -> GroundMotion:
+    """Seeded synthetic earthquake from :class:`railfmu.models.earthquake.Earthquake`.
 
-
-def synthetic_ground_motion(duration: float = 20.0, *, dt: float = DT_OUT, pga_lateral: float = EQ_PGA_LATERAL,
-                            vertical_ratio: float = EQ_VERTICAL_RATIO, seed: int = 2012) -> GroundMotion:
-    """Seeded synthetic earthquake: Kanai-Tajimi filtered white noise with a Jennings envelope.
-
-    Parameters
-    ----------
-    duration : float
-        Record length [s].
-    dt : float
-        Sampling [s] (the paper's 5 ms).
-    pga_lateral : float
-        Peak lateral acceleration [m/s2]; the record is scaled to it exactly.
-    vertical_ratio : float
-        Peak vertical over peak lateral [-]; independent noise, same filter.
-    seed : int
-        Seed of :func:`numpy.random.default_rng`; the same seed gives the same record.
+    Kanai-Tajimi filtered white noise with a Jennings envelope, sampled every ``dt_gen``
+    (the paper's 5 ms) and interpolated linearly; the lateral peak is scaled to
+    ``pga_lateral`` [m/s2], the vertical to ``vh_ratio`` times it. ``duration`` [s] is the
+    record length; the same ``seed`` gives the same record. ``params``: the signal model's
+    parameter set (default :func:`railfmu.parameters.earthquake.earthquake_default`).
 
     References
     ----------
     Kanai (1957); Tajimi (1960); Jennings, Housner & Tsai (1968).
     """
-    if not (duration > 0 and dt > 0 and pga_lateral >= 0 and vertical_ratio >= 0):
-        raise ModelError(f"synthetic_ground_motion: need duration > 0, dt > 0, pga >= 0, ratio >= 0; got "
-                         f"{duration!r} s, {dt!r} s, {pga_lateral!r} m/s2, {vertical_ratio!r}")
-    rng = np.random.default_rng(seed)
-    n = int(round(duration / dt)) + 1
-    t = dt * np.arange(n)
-    env = np.where(t < ENV_T1, (t / ENV_T1) ** 2, np.where(t <= ENV_T2, 1.0, np.exp(-ENV_DECAY * (t - ENV_T2))))
-    out = []
-    for peak in (pga_lateral, pga_lateral * vertical_ratio):
-        a = _kanai_tajimi(rng.standard_normal(n), dt, KT_OMEGA_G, KT_ZETA_G) * env
-        a -= np.linspace(a[0], a[-1], n)  # start and end at rest
-        mx = np.max(np.abs(a))
-        out.append(a * (peak / mx) if mx > 0 else a)
-    return GroundMotion(t, out[0], out[1], seed)
+    from ..models.earthquake import Earthquake
+    from ..parameters.earthquake import earthquake_default
+
+    ps = (params or earthquake_default()).with_overrides(source="Cheng earthquake scenario", pga=pga_lateral,
+                                             seed=float(seed), duration=duration)
+    eq = Earthquake(ps)
+    t = DT_OUT * np.arange(int(round((duration + ps["t_delay"]) / DT_OUT)) + 1)
+    a = np.array([eq.acceleration(float(tt)) for tt in t])
+    return GroundMotion(t, a[:, 0], a[:, 1], int(seed), eq)
 
 
 def earthquake_run(params: ParameterSet | str = "cheng2012", *, V_kmh: float = 300.0, duration: float = 20.0,
@@ -344,14 +311,16 @@ def earthquake_run(params: ParameterSet | str = "cheng2012", *, V_kmh: float = 3
     m = Bogie12(ps, **dict(options or {}))
     u0 = m.default_inputs()
     u0[0] = V_kmh / 3.6
+    accel = gm.source.acceleration  # type: ignore[union-attr]
 
     def inputs(t: float) -> np.ndarray:
         u = u0.copy()
-        u[3], u[4] = gm.at(t)
+        u[3], u[4] = accel(t)
         return u
 
-    res = simulate(m, duration, inputs=inputs, integrator=RK4(step), dt_out=DT_OUT)
-    ref = simulate(m, duration, inputs=lambda t: u0, integrator=RK4(step), dt_out=DT_OUT)
+    t_end = float(gm.t[-1])
+    res = simulate(m, t_end, inputs=inputs, integrator=RK4(step), dt_out=DT_OUT)
+    ref = simulate(m, t_end, inputs=lambda t: u0, integrator=RK4(step), dt_out=DT_OUT)
     return res, gm, ref
 
 
@@ -455,7 +424,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         res, gm, ref = earthquake_run(ps)
         plot_earthquake(res, gm, ref, os.path.join(args.out, "cheng_earthquake.png"), ps["QP_limit"],
                         "Cheng 12-DOF bogie, 300 km/h on R = 6250 m, synthetic earthquake "
-                        f"(Kanai-Tajimi, PGA {EQ_PGA_LATERAL / G_ACC:g} g lateral, seed {gm.seed})")
+                        f"(Kanai-Tajimi, PGA {EQ_PGA_LATERAL / G_ACC:g} g lateral, seed {gm.seed}, "
+                        f"start delay {gm.source.params['t_delay']:g} s)")
         qp = res["QP_L1"]
         sys.stdout.write(f"earthquake: max Q/P L1 = {qp.max():.4f} at t = {res.t[np.argmax(qp)]:.3f} s; "
                          f"no-earthquake max = {ref['QP_L1'].max():.4f}\n")

@@ -363,3 +363,13 @@ def test_linearised_rows_match_the_papers_expanded_equations():
             assert got[n[state]] == pytest.approx(c, rel=rtol, abs=1e-9 * scale), (row, state)
         others = [j for j, s in enumerate(m.state_names()) if s not in coef]
         assert np.max(np.abs(got[others])) <= 2e-3 * scale, (row, m.state_names()[others[np.argmax(np.abs(got[others]))]])
+
+
+def test_synthetic_earthquake_is_seeded_and_scaled():
+    from railfmu.analysis.cheng_figs import synthetic_ground_motion
+    g1 = synthetic_ground_motion(6.0, pga_lateral=2.0, seed=7)
+    g2 = synthetic_ground_motion(6.0, pga_lateral=2.0, seed=7)
+    g3 = synthetic_ground_motion(6.0, pga_lateral=2.0, seed=8)
+    assert np.array_equal(g1.a_gy, g2.a_gy) and not np.array_equal(g1.a_gy, g3.a_gy)
+    assert np.max(np.abs(g1.a_gy)) == pytest.approx(2.0, rel=1e-12)
+    assert np.max(np.abs(g1.a_gz)) == pytest.approx(2.0 * g1.source.params["vh_ratio"], rel=1e-12)
