@@ -15,7 +15,8 @@ def _progress_bar(total_label: str):
 
     def cb(done: int, total: int) -> None:
         if bar["b"] is None:
-            bar["b"] = tqdm(total=total, desc=total_label, unit="step", file=sys.stderr, leave=False)
+            bar["b"] = tqdm(total=total, desc=total_label, unit="step", file=sys.stderr, leave=False,
+                            mininterval=1.0)
         bar["b"].n = done
         bar["b"].refresh()
         if done >= total:

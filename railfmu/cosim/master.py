@@ -59,7 +59,7 @@ def locate_fmu(ref: str, fmu_dir: Path | None = None, build_missing: bool = True
     return p
 
 
-@dataclass
+@dataclass(frozen=True)
 class _Var:
     name: str
     vr: int
