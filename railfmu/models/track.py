@@ -59,14 +59,16 @@ class Layout:
     Parameters
     ----------
     s : sequence of float
-        Strictly increasing arc positions of the break points [m].
+        Strictly increasing arc positions of the break points [m]; with
+        ``allow_jumps`` two equal positions make a step (the later value holds from there).
     curvature, cant : sequence of float
         Signed curvature [1/m] and cant angle [rad] at the break points. Between
         break points both vary linearly; before the first and after the last
         they are held.
     """
 
-    def __init__(self, s: Sequence[float], curvature: Sequence[float], cant: Sequence[float]):
+    def __init__(self, s: Sequence[float], curvature: Sequence[float], cant: Sequence[float], *,
+                 allow_jumps: bool = False):
         self.s = [float(v) for v in s]
         self.k = [float(v) for v in curvature]
         self.c = [float(v) for v in cant]
@@ -78,7 +80,7 @@ class Layout:
                 raise ModelError(f"track layout: {name} contains the non-finite value {bad[0]!r}; "
                                  "give finite numbers")
         for a, b in zip(self.s, self.s[1:]):
-            if not b > a:
+            if not (b > a or (allow_jumps and b == a)):
                 raise ModelError(f"track layout: arc positions must increase strictly, but s = {b!r} m "
                                  f"follows s = {a!r} m; sort the rows or remove duplicates")
 
@@ -105,16 +107,14 @@ class Layout:
         s3 = s2 + ps["L_circ"]
         s4 = s3 + ps["L_tr2"]
         pts = [(0.0, 0.0, 0.0), (s1, 0.0, 0.0), (s2, k, c), (s3, k, c), (s4, 0.0, 0.0)]
-        # zero-length pieces give coincident break points: the step is then a jump; keep the later value
+        # a zero-length piece gives two break points at one position: a step in curvature and cant
         out: list[tuple[float, float, float]] = []
         for p in pts:
-            if out and p[0] <= out[-1][0]:
-                out[-1] = p
-            else:
+            if not out or p != out[-1]:
                 out.append(p)
         if len(out) == 1:
             out.append((out[0][0] + 1.0, out[0][1], out[0][2]))
-        return cls([p[0] for p in out], [p[1] for p in out], [p[2] for p in out])
+        return cls([p[0] for p in out], [p[1] for p in out], [p[2] for p in out], allow_jumps=True)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "Layout":

@@ -112,3 +112,20 @@ def test_bogie12_fmu_equals_direct_simulation(fmu_dir, fmu_names):
     coarse = g.run(50, 0.02, names)
     assert np.max(np.abs(coarse - out[3::4])) < 1e-12
     g.close()
+
+
+def test_file_parameters_reach_the_models(fmu_dir):
+    """String parameters: a CSV layout for TrackCurvature, a PEER .AT2 record for Earthquake."""
+    from pathlib import Path
+    data = Path(__file__).resolve().parents[1] / "data"
+    f = Fmu(fmu_dir / "TrackCurvature.fmu").init(V=10.0, layout_file=str(data / "layout_s_curve.csv"))
+    out = f.run(40, 1.0, ["s", "curvature", "cant"])          # s = 10, 20, ..., 400 m
+    assert out[9] == pytest.approx([100.0, 0.0005, 0.025]) and out[39] == pytest.approx([400.0, -0.0005, -0.02])
+    f.close()
+    g = Fmu(fmu_dir / "Earthquake.fmu").init(record_file=str(data / "sine_2hz_005g.AT2"), t_delay=0.5, pga=2.0)
+    out = g.run(400, 0.01, ["a_gy", "a_gz"])
+    t = 0.01 * np.arange(1, 401)
+    on = (t > 0.5) & (t <= 3.5)
+    expected = 2.0 * np.sin(2 * np.pi * 2.0 * (t - 0.5)) / np.max(np.abs(np.sin(4 * np.pi * 0.01 * np.arange(301))))
+    assert np.max(np.abs(out[on, 0] - expected[on])) < 2.0 * 2e-7 and np.all(out[~on] == 0.0)
+    g.close()
