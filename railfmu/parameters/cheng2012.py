@@ -74,8 +74,9 @@ def cheng2012() -> ParameterSet:
           "assumption: linearised Hertz at 33.5 kN, model_spec.md 0.6 N-B"),
         P("c_c", 0.0, "N.s/m", "normal contact damping per wheel (penalty contact)", "[0, 1e8]",
           "assumption: 0, model_spec.md 0.6 N-B"),
-        P("d2", 7.0e-3, "m", "G2 profile: lateral shift at which the contact jumps to the flange", "(0, 0.1]",
-          "assumption: Anyakwo 2012 section 3 (7 mm jump), model_spec.md 0.5 G2"),
+        P("d2", 10.6e-3, "m", "G2 profile: lateral shift at which the contact jumps to the flange", "(0, 0.1]",
+          "assumption: the flange clearance d_f plus the 1.5 mm from flange onset to the contact jump that "
+          "Anyakwo 2012 section 3 reports (5.5 mm onset, 7 mm jump), model_spec.md 0.5 G2"),
         P("lam_r", 1.2, "1", "G2 profile: slope added at the flange root", "[0, 10]",
           "assumption: middle of 1.0-1.5, model_spec.md 0.5 G2"),
         P("delta_f", 1.204, "rad", "flange contact angle (69 deg)", "(0, 1.5]",

@@ -97,7 +97,7 @@ def test_g2_radius_continuous_angle_jumps_at_7mm():
         below = g.contact(u - 1e-12)[0]
         above = g.contact(u + 1e-12)[0]
         assert above == pytest.approx(below, abs=1e-11)
-    assert g.contact(7e-3 - 1e-9)[2] == pytest.approx(math.atan(0.18 + 1.2))
+    assert g.contact(7e-3 - 1e-9)[2] == pytest.approx(math.atan(g.lam_e + g.lam_r))
     assert g.contact(7e-3 + 1e-9)[2] == pytest.approx(1.204)
 
 

@@ -84,8 +84,9 @@ def test_bad_option_and_bad_inputs_raise_typed_errors():
 
 def test_g2_needs_a_flange_jump_beyond_the_clearance():
     with pytest.raises(ParameterError, match=r"d2 = 0.007 m is not beyond it; override d2 > d_f"):
-        Bogie12(geometry="G2")
-    m = Bogie12(PS.with_overrides(d2=PS["d_f"] + 1.5e-3), geometry="G2")
+        Bogie12(PS.with_overrides(d2=7e-3), geometry="G2")
+    assert PS["d2"] > PS["d_f"]          # the default set is consistent
+    m = Bogie12(geometry="G2")
     assert np.all(np.isfinite(m.rhs(0.0, busy_state(m), m.default_inputs())))
 
 
