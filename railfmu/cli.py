@@ -176,8 +176,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="which model (default: roller_rig)")
     sp.add_argument("--params", help="parameter set (default: the model's own)")
     sp.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a parameter (SI units)")
-    sp.add_argument("--definition", choices=("linear", "nonlinear", "both"), default="linear",
-                    help="which critical speed (default linear; nonlinear takes minutes)")
+    sp.add_argument("--definition", choices=("linear", "nonlinear", "both", "linear_saturated", "ramp_down"),
+                    default="linear",
+                    help="linear (eigenvalues at the centred state, default, seconds), nonlinear (the paper's "
+                         "protocol from +-5.5 mm, by bisection; minutes), both, linear_saturated (eigenvalues of "
+                         "the saturated model), ramp_down (from a limit cycle)")
     sp.add_argument("--json", action="store_true", help="machine-readable output")
     sp.set_defaults(func=_lazy("railfmu.analysis.cli", "cmd_critical_speed", "critical-speed"))
 

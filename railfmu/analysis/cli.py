@@ -1,0 +1,71 @@
+"""``railfmu critical-speed``: critical speeds of the two models as a table or JSON."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from ..errors import RailFmuError
+
+_DEFS = {"linear": ("linear",), "nonlinear": ("nonlinear",), "both": ("linear", "nonlinear"),
+         "linear_saturated": ("linear_saturated",), "ramp_down": ("nonlinear_ramp_down",)}
+
+
+def _overrides(items) -> dict[str, str]:
+    from ..cli import _parse_overrides
+    return _parse_overrides(items)
+
+
+def bogie12_rows(params_name: str | None, overrides: dict, definitions: tuple[str, ...]) -> list[dict]:
+    """Linear critical speed of the 12-DOF bogie on tangent track (G0, the centred state)."""
+    from ..models.bogie12 import Bogie12
+    from ..parameters import get_parameter_set
+    from ..units import to_kmh
+    from . import stability as st
+
+    if any(d != "linear" for d in definitions):
+        raise RailFmuError("for --model bogie12 only --definition linear is available (eigenvalues on tangent "
+                           "track); the nonlinear behaviour on the curve is in the Figs. 4-5 sweeps")
+    ps = get_parameter_set(params_name or Bogie12.default_parameter_set).with_overrides(overrides)
+    m = Bogie12(ps, geometry="G0")
+    cs = st.linear_critical_speed(m, 30.0, 250.0, 1e-3, inputs={"curvature": 0.0, "cant": 0.0})
+    return [{"case": f"{ps.name}, tangent track", "parameter_set": ps.name, "definition": "linear",
+             "V_cr_m_s": cs.V, "V_cr_km_h": to_kmh(cs.V), "frequency_Hz": cs.frequency,
+             "wavelength_m": cs.wavelength, "tolerance_m_s": 1e-3, "options": "geometry G0, centred state",
+             "parameters": {k: ps[k] for k in ("K_px", "K_py", "C_sx", "C_sy", "lam", "mu")}, "paper_m_s": None}]
+
+
+def roller_rig_rows(params_name: str | None, overrides: dict, definitions: tuple[str, ...],
+                    progress=None) -> list[dict]:
+    from ..parameters import get_parameter_set
+    from .critical_speed import critical_speed_table
+
+    if params_name is None and not overrides:
+        return critical_speed_table(definitions=definitions, progress=progress)
+    ps = get_parameter_set(params_name or "anyakwo2012_full").with_overrides(overrides)
+    return critical_speed_table(definitions=definitions, params=ps, progress=progress)
+
+
+def cmd_critical_speed(args: argparse.Namespace) -> int:
+    from ..cli import _table
+
+    defs = _DEFS[args.definition] if args.definition in _DEFS else (args.definition,)
+    ov = _overrides(args.set)
+    say = (lambda m: print(f"... {m}", file=sys.stderr, flush=True)) if not args.json else None
+    if args.model == "bogie12":
+        rows = bogie12_rows(args.params, ov, defs)
+    else:
+        rows = roller_rig_rows(args.params, ov, defs, progress=say)
+    if args.json:
+        clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
+                 for r in rows]
+        print(json.dumps({"model": args.model, "rows": clean}, indent=2, default=str))
+        return 0
+
+    def f(v, nd=2):
+        return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{nd}f}"
+    table = [(r["case"], r["definition"], f(r["V_cr_m_s"]), f(r["V_cr_km_h"], 1), f(r["frequency_Hz"]),
+              f(r.get("paper_m_s"), 1)) for r in rows]
+    print(_table(table, ("case", "definition", "V_cr [m/s]", "V_cr [km/h]", "f [Hz]", "paper [m/s]")))
+    return 0
