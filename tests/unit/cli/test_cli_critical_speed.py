@@ -9,11 +9,13 @@ from railfmu.cli import main
 def test_roller_rig_linear_table_scales_by_five(capsys):
     assert main(["critical-speed"]) == 0
     out = capsys.readouterr().out.splitlines()
-    rows = {ln[:26].strip(): ln.split() for ln in out[2:]}
-    full = float(rows["full scale, on track"][-4])
-    ideal = float(rows["1/5 ideal, on track"][-4])
-    # ideal similarity with time scale 1: V_cr scales exactly with the length scale (T7)
-    assert full / ideal == pytest.approx(5.0, rel=1e-5)
+    assert out[0].split()[:2] == ["case", "definition"] and len(out) == 2 + 5
+    assert main(["critical-speed", "--json"]) == 0
+    rows = {r["case"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
+    full, ideal = rows["full scale, on track"], rows["1/5 ideal, on track"]
+    # ideal similarity with time scale 1: V_cr scales exactly with the length scale, f unchanged (T7)
+    assert full["V_cr_m_s"] / ideal["V_cr_m_s"] == pytest.approx(5.0, rel=1e-5)
+    assert full["frequency_Hz"] == pytest.approx(ideal["frequency_Hz"], rel=1e-5)
 
 
 def test_json_has_speeds_in_both_units_and_the_parameters(capsys):
