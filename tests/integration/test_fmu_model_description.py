@@ -77,3 +77,16 @@ def test_outputs_dependencies_and_initial_unknowns(fmu_dir):
     assert by["x_0"][0].get("start") == "0.01" and by["v_0"][0].get("start") == "0.0"
     root_cs = root.find("CoSimulation").attrib
     assert root_cs["canGetAndSetFMUstate"] == "true" and root_cs["canSerializeFMUstate"] == "true"
+
+
+def test_docs_reference_lists_every_variable(fmu_dir, fmu_names):
+    from railfmu.fmu.docs import BEGIN, END, reference, splice
+
+    ref = reference(fmu_dir)
+    for n in fmu_names:
+        md = read_model_description(str(fmu_dir / f"{n}.fmu"))
+        assert f"### {n}" in ref
+        for v in md.modelVariables:
+            assert f"| `{v.name}` |" in ref
+    doc = splice("# t\n\ntext\n" + BEGIN + "\nold\n" + END + "\ntail\n", "NEW")
+    assert "old" not in doc and "NEW" in doc and doc.endswith("tail\n")
