@@ -5,5 +5,5 @@ from railfmu.models.roller_rig import RollerRig as _Model
 
 class RollerRig(ModelSlave):
     model_class = _Model
-    parameter_set = "anyakwo2012_full"
+    parameter_sets = ("anyakwo2012_full", "anyakwo2012_rig")
     default_stop_time = 5.0

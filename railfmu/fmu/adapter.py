@@ -149,6 +149,9 @@ class ModelSlave(Fmi2Slave):
     model_class: ClassVar[type] = None  # type: ignore[assignment]
     #: Registry name, factory or set; None: the model's ``default_parameter_set``.
     parameter_set: ClassVar[Any] = None
+    #: Registry names of sets with the same fields that the Integer parameter ``parameter_set`` selects
+    #: from (the first is the default); a parameter set explicitly overrides the selected set's value.
+    parameter_sets: ClassVar[tuple[str, ...]] = ()
     #: Fields that may change between steps (``variability="tunable"``); all others are fixed.
     tunable: ClassVar[tuple[str, ...]] = ()
     #: Constant keyword arguments of the model constructor.
@@ -176,15 +179,23 @@ class ModelSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         cls = type(self)
+        first = cls.parameter_sets[0] if cls.parameter_sets else None
         self._ps0 = resolve_parameter_set(cls.parameter_set if cls.parameter_set is not None
-                                          else cls.model_class.default_parameter_set)
+                                          else first or cls.model_class.default_parameter_set)
+        self._sets = [self._ps0] + [resolve_parameter_set(n) for n in cls.parameter_sets[1:]]
+        for alt in self._sets[1:]:
+            if list(alt.fields) != list(self._ps0.fields):
+                raise ValueError(f"parameter set {alt.name!r} does not have the fields of {self._ps0.name!r}")
         self.model = cls.model_class(self._ps0, **cls.model_kwargs)
+        step = cls.internal_step or getattr(cls.model_class, "DEFAULT_STEP", FALLBACK_STEP)
         self.specs: list[VarSpec] = build_specs(self.model, self._ps0, tunable=tuple(cls.tunable),
-                                                internal_step=cls.internal_step or getattr(
-                                                    cls.model_class, "DEFAULT_STEP", FALLBACK_STEP))
+                                                internal_step=step, set_names=tuple(cls.parameter_sets))
         self._by_name = {s.name: s for s in self.specs}
         self._values: dict[str, Any] = {s.name: s.start for s in self.specs if s.causality == "parameter"}
+        self._explicit: set[str] = set()                    # fields set by the importer
+        self._u_explicit: set[int] = set()                  # inputs set by the importer
         self._active: dict[str, Any] = dict(self._values)   # values the current model was built with
+        self._active_explicit: set[str] = set()
         self._nx = len(self.model.STATES)
         self._u = [float(s.start) for s in self.specs if s.kind == "input"]
         self._x = np.zeros(self._nx)
@@ -220,7 +231,10 @@ class ModelSlave(Fmi2Slave):
             kw["initial"] = initial
         var = vtype(s.name, start=s.start, **kw)
         name = s.name
-        if s.causality == "parameter":
+        if s.kind == "field":
+            var.getter = lambda name=name: self._field_value(name)
+            var.setter = lambda v, name=name: self._set_parameter(name, v)
+        elif s.causality == "parameter":
             var.getter = lambda name=name: self._values[name]
             var.setter = lambda v, name=name: self._set_parameter(name, v)
         elif s.kind == "input":
@@ -273,12 +287,15 @@ class ModelSlave(Fmi2Slave):
         else:
             value = str(value)
         self._values[name] = value
+        if s.kind == "field":
+            self._explicit.add(name)
         self._preview_dirty = True
         if self._mode == "step":
             self._tunable_dirty = True
 
     def _set_input(self, i: int, name: str, value: float) -> None:
         self._u[i] = float(value)
+        self._u_explicit.add(i)
         self._preview_dirty = True
 
     # ------------------------------------------------------------------ configuration
@@ -292,8 +309,12 @@ class ModelSlave(Fmi2Slave):
                 continue
             v = self._values[s.name]
             if s.kind == "field":
-                if not (isinstance(v, float) and v == s.start):
+                if s.name in self._explicit:
                     overrides[s.name] = v
+            elif s.kind == "pset":
+                if not (0 <= v < len(self._sets)):
+                    listing = ", ".join(f"{k} = {c}" for k, c in enumerate(s.choices))
+                    return f"parameter_set = {v!r} is not a valid choice; use one of {listing}"
             elif s.kind == "init":
                 if not math.isfinite(v):
                     return (f"initial condition {s.name} = {v!r} {s.unit} is not finite; "
@@ -312,7 +333,8 @@ class ModelSlave(Fmi2Slave):
         if isinstance(solver, str):
             return solver
         try:
-            ps = self._ps0.with_overrides(overrides, source="FMU parameter") if overrides else self._ps0
+            base = self._base_set()
+            ps = base.with_overrides(overrides, source="FMU parameter") if overrides else base
             model = cls.model_class(ps, **cls.model_kwargs, **options, **files)
             if self._mode != "step":
                 x0 = model.initial_state(init)
@@ -324,9 +346,23 @@ class ModelSlave(Fmi2Slave):
         self.model = model
         self._integrator = solver
         self._active = dict(self._values)
+        self._active_explicit = set(self._explicit)
         if self._mode != "step":
             self._x = np.array(x0, dtype=float)
+            u0 = model.default_inputs()   # inputs never set start at the selected set's defaults
+            for i in range(len(self._u)):
+                if i not in self._u_explicit:
+                    self._u[i] = float(u0[i])
         return None
+
+    def _base_set(self):
+        k = self._values.get("parameter_set", 0)
+        return self._sets[k] if 0 <= k < len(self._sets) else self._ps0
+
+    def _field_value(self, name: str) -> float:
+        if name in self._explicit:
+            return self._values[name]
+        return self._base_set()[name]
 
     def _solver_from_values(self):
         if not self._nx:
@@ -355,6 +391,7 @@ class ModelSlave(Fmi2Slave):
             return
         self._preview_dirty = False
         saved = (self.model, self._integrator, dict(self._active), self._x)
+        saved_explicit = set(self._active_explicit)
         err = self._configure()
         if err is None:
             try:
@@ -363,6 +400,7 @@ class ModelSlave(Fmi2Slave):
                 self._y = [math.nan] * len(self._y)
         else:
             self.model, self._integrator, self._active, self._x = saved
+            self._active_explicit = saved_explicit
             self._x = np.full(self._nx, math.nan)
             self._y = [math.nan] * len(self._y)
 
@@ -501,6 +539,7 @@ class ModelSlave(Fmi2Slave):
                 changed = [k for k in self._values if self._values[k] != self._active.get(k)]
                 for k in changed:
                     self._values[k] = self._active[k]
+                self._explicit = set(self._active_explicit)
                 self._tunable_dirty = False
                 return self._refuse(f"new value of {', '.join(changed)} refused (previous value kept): {err}")
             self._tunable_dirty = False
@@ -539,6 +578,9 @@ class ModelSlave(Fmi2Slave):
                 "y": list(self._y),
                 "values": dict(self._values),
                 "active": dict(self._active),
+                "explicit": sorted(self._explicit),
+                "active_explicit": sorted(self._active_explicit),
+                "u_explicit": sorted(self._u_explicit),
                 "error": self._error,
                 "pending": self._pending,
                 "tunable_dirty": self._tunable_dirty,
@@ -555,16 +597,19 @@ class ModelSlave(Fmi2Slave):
                 self._set_refused(f"fmi2SetFMUstate: the state was not saved by a {type(self).__name__} FMU "
                                   "of this version; nothing restored")
                 return
-            rebuild = state["active"] != self._active
-            self._values = dict(state["values"])
+            rebuild = (state["active"] != self._active
+                       or set(state["active_explicit"]) != self._active_explicit)
             if rebuild:
                 saved_mode, self._values = self._mode, dict(state["active"])
-                self._mode = "init"   # rebuild the model without touching the state vector
+                self._explicit = set(state["active_explicit"])
+                self._mode = "step"   # rebuild the model without touching the state vector or inputs
                 err = self._configure()
                 self._mode = saved_mode
-                self._values = dict(state["values"])
                 if err is not None:
                     self._set_refused(f"fmi2SetFMUstate: the saved parameters no longer build a model: {err}")
+            self._values = dict(state["values"])
+            self._explicit = set(state["explicit"])
+            self._u_explicit = set(state["u_explicit"])
             self._mode = state["mode"]
             self._t, self._t0 = float(state["t"]), float(state["t0"])
             self._x = np.array(state["x"], dtype=float)

@@ -63,7 +63,7 @@ def _finite(v: float) -> float | None:
 
 
 def build_specs(model: Model, ps: ParameterSet, *, tunable: tuple[str, ...] = (),
-                internal_step: float = 5e-4) -> list[VarSpec]:
+                internal_step: float = 5e-4, set_names: tuple[str, ...] = ()) -> list[VarSpec]:
     """The variables of the FMU of ``model`` (an instance built with ``ps``), in value-reference order:
     parameters (set fields, missing initial conditions, options, files, solver), inputs, states, outputs."""
     specs: list[VarSpec] = []
@@ -71,6 +71,12 @@ def build_specs(model: Model, ps: ParameterSet, *, tunable: tuple[str, ...] = ()
     unknown = [n for n in tunable if n not in ps]
     if unknown:
         raise ValueError(f"tunable names {unknown} are not fields of parameter set {ps.name!r}")
+    if len(set_names) > 1:
+        listing = ", ".join(f"{k} = {n}" for k, n in enumerate(set_names))
+        specs.append(VarSpec("parameter_set", "pset", "Integer", "parameter", "fixed", 0, None, 0,
+                             len(set_names) - 1, f"parameter set that gives every parameter not set explicitly "
+                             f"({listing}); the start values listed are those of {set_names[0]}",
+                             choices=set_names))
     for f in ps.fields.values():
         r = f.range
         specs.append(VarSpec(

@@ -129,3 +129,25 @@ def test_file_parameters_reach_the_models(fmu_dir):
     expected = 2.0 * np.sin(2 * np.pi * 2.0 * (t - 0.5)) / np.max(np.abs(np.sin(4 * np.pi * 0.01 * np.arange(301))))
     assert np.max(np.abs(out[on, 0] - expected[on])) < 2.0 * 2e-7 and np.all(out[~on] == 0.0)
     g.close()
+
+
+def test_roller_rig_parameter_set_choice_equals_direct_simulation(fmu_dir, fmu_names):
+    if "RollerRig" not in fmu_names:
+        pytest.skip("RollerRig model not available")
+    from railfmu.models.roller_rig import RollerRig
+    from railfmu.parameters import get_parameter_set
+
+    rig = get_parameter_set("anyakwo2012_rig")
+    names = ["y1", "psi1", "yb"]
+    for on in (0, 1):
+        f = Fmu(fmu_dir / "RollerRig.fmu")
+        f.slave.setupExperiment(startTime=0.0)
+        f.slave.enterInitializationMode()
+        f.set(parameter_set=1, on_rollers=bool(on), K_py=1.1 * rig["K_py"])
+        assert f.get("m", "K_py") == [rig["m"], 1.1 * rig["K_py"]]     # selected set, explicit override
+        f.slave.exitInitializationMode()
+        out = f.run(100, 0.005, names)
+        f.close()
+        m = RollerRig(rig.with_overrides(K_py=1.1 * rig["K_py"]), on_rollers="on" if on else "off")
+        r = simulate(m, 0.5, dt_out=0.005, integrator=RK4(getattr(m, "DEFAULT_STEP", 5e-4)))
+        assert np.max(np.abs(out - np.column_stack([r[n][1:] for n in names]))) < 1e-12
