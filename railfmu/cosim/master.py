@@ -139,8 +139,12 @@ class _Instance:
             self.slave.setString([v.vr], [str(value).encode()])
 
     def log_text(self, last: int = 5) -> str:
-        msgs = [f"[{s}] {m}" for s, m in self.messages if s != "OK"][-last:]
-        return "; ".join(msgs)
+        msgs: list[str] = []
+        for s, m in self.messages:
+            line = f"[{s}] {m}"
+            if s != "OK" and line not in msgs:
+                msgs.append(line)
+        return "; ".join(msgs[-last:])
 
     def close(self) -> None:
         if self.instantiated:

@@ -7,6 +7,7 @@ A model is FMI-free. It declares
 * ``INPUTS``: time-varying inputs, in input-vector order, with start values;
 * ``OUTPUTS``: derived outputs (the states are outputs too; the adapter adds them);
 * ``OPTIONS``: modelling switches, each a set of named choices;
+* ``FILES``: text parameters (file names), e.g. a track layout or an earthquake record;
 * ``default_parameter_set``: the registry name of the set it uses by default.
 
 and implements ``rhs(t, x, u)`` and ``outputs(t, x, u)``. Parameters come from a
@@ -57,6 +58,18 @@ class Option:
         return self.choices == ("off", "on")
 
 
+@dataclass(frozen=True)
+class FileParameter:
+    """A text parameter of a model (a file name); an FMU exports it as a String parameter.
+
+    ``default`` empty means "no file": the model then uses its numeric parameters.
+    """
+
+    name: str
+    description: str
+    default: str = ""
+
+
 class Model(ABC):
     """Base class of the FMI-free models."""
 
@@ -65,6 +78,8 @@ class Model(ABC):
     INPUTS: ClassVar[tuple[Var, ...]] = ()
     OUTPUTS: ClassVar[tuple[Var, ...]] = ()
     OPTIONS: ClassVar[tuple[Option, ...]] = ()
+    #: Text parameters (file names); an FMU exports each as a String parameter.
+    FILES: ClassVar[tuple[FileParameter, ...]] = ()
     default_parameter_set: ClassVar[str] = ""
     #: Largest |state| that is still physical, per state name (SI); beyond it a run is diverging.
     STATE_LIMITS: ClassVar[Mapping[str, float]] = {}

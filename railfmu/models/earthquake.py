@@ -44,7 +44,7 @@ from ..errors import ModelError, ParameterError
 from ..parameters import ParameterSet
 from ..units import G_ACC
 from .base import Model, Option, Var
-from .track import FileParameter
+from .base import FileParameter
 
 _NPTS_RE = re.compile(r"NPTS\s*=\s*(\d+)", re.IGNORECASE)
 _DT_RE = re.compile(r"DT\s*=\s*([0-9.eE+-]+)", re.IGNORECASE)

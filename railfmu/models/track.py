@@ -28,24 +28,12 @@ import numpy as np
 from ..errors import ModelError
 from ..parameters import ParameterSet
 from ..units import kmh
-from .base import Model, Option, Var
+from .base import FileParameter, Model, Option, Var
 
 #: Largest |curvature| a layout file may give [1/m] (a 1 m radius: far beyond any track).
 MAX_FILE_CURVATURE = 1.0
 #: Largest |cant angle| a layout file may give [rad] (about 0.25 rad = 360 mm on standard gauge: none larger exists).
 MAX_FILE_CANT = 0.25
-
-
-@dataclass(frozen=True)
-class FileParameter:
-    """A text parameter of a model (a file name); an FMU exports it as a String parameter.
-
-    ``default`` empty means "no file": the model then uses its numeric parameters.
-    """
-
-    name: str
-    description: str
-    default: str = ""
 
 
 def _default_layout() -> ParameterSet:

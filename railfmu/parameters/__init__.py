@@ -13,11 +13,15 @@ from ..errors import ParameterError
 from .anyakwo2012 import anyakwo2012_full, anyakwo2012_rig
 from .base import Field, ParameterSet, Range, nearest
 from .cheng2012 import cheng2012
+from .earthquake import earthquake_default
+from .track_layout import track_layout_default
 
 _REGISTRY: dict[str, Callable[[], ParameterSet]] = {
     "cheng2012": cheng2012,
     "anyakwo2012_full": anyakwo2012_full,
     "anyakwo2012_rig": anyakwo2012_rig,
+    "track_layout": track_layout_default,
+    "earthquake": earthquake_default,
 }
 
 

@@ -13,7 +13,7 @@ from railfmu.units import UNITS
 @pytest.mark.parametrize("name", available())
 def test_every_field_has_unit_range_description_and_source(name):
     ps = get_parameter_set(name)
-    assert len(ps) > 10
+    assert len(ps) >= 5
     for f in ps.fields.values():
         assert f.unit in UNITS, (f.name, f.unit)
         assert f.description.strip(), f.name
@@ -84,7 +84,7 @@ def test_unknown_set_lists_valid_names():
     with pytest.raises(ParameterError) as e:
         get_parameter_set("cheng2013")
     assert str(e.value) == ("unknown parameter set 'cheng2013' (did you mean 'cheng2012'?); valid names: "
-                            "cheng2012, anyakwo2012_full, anyakwo2012_rig")
+                            "cheng2012, anyakwo2012_full, anyakwo2012_rig, track_layout, earthquake")
 
 
 def test_unknown_field_gives_nearest_names():
