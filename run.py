@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Set up and run railfmu on a fresh machine with only Python 3 and pip.
 
-    python3 run.py main    # create .venv if missing, install, build the FMUs, run the headline job
+    python3 run.py main    # create .venv if missing, install, build and validate the FMUs, run the headline
+                           # scenario (earthquake on the curve), the Fig. 4b sweep and the critical speeds
     python3 run.py test    # create .venv if missing, install with test extras, run the test suite
 
 The environment lives in ./.venv; it is created and (re)installed as needed.
@@ -46,7 +47,16 @@ def main() -> None:
         sh(PY, "-m", "pytest", *sys.argv[2:])
     elif what == "main":
         ensure_env("")
-        sh(BIN / "railfmu", "main", "--out", "results", *sys.argv[2:])
+        rf = BIN / "railfmu"
+        sh(rf, "build", "--out", "build/fmus")
+        sh(rf, "validate", "build/fmus")
+        sh(rf, "run", "earthquake_curve", "--out", "results")
+        sh(rf, "sweep", "fig4b_kpy", "--workers", "2", "--out", "results")
+        sh(rf, "critical-speed")
+        print("\nFMUs: build/fmus/*.fmu\n"
+              "headline run: results/earthquake_curve/ (earthquake_curve.png, .csv, .json)\n"
+              "Cheng Fig. 4b sweep: results/fig4b_kpy/ (sweep_QP_L1_rms.png, sweep.csv, sweep.json)\n"
+              "more: railfmu --help, scenarios/*.toml, docs/validation.md")
     else:
         sys.exit(f"usage: python3 run.py main|test   (got {what!r})")
 
