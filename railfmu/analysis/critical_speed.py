@@ -18,7 +18,7 @@ Two definitions (model_spec.md 2.8), both reported:
     which a (large) limit cycle survives, the fold of the bifurcation diagram.
 
 Run ``python -m railfmu.analysis.critical_speed`` for every number and figure of
-``docs/validation_rig.md`` (a few minutes on one core).
+``docs/validation.md, Anyakwo roller rig`` (a few minutes on one core).
 
 References
 ----------
@@ -682,7 +682,7 @@ def bifurcation_figure(path: str, diagrams: Sequence[Bifurcation], title: str) -
 
 def report(lam_e: float | None = None, figures: str | None = "docs/figures", draw: bool = True,
            echo: Callable[[str], None] = print) -> dict:
-    """Measure every number of docs/validation_rig.md (calibration, table, T7 ratios) and draw its figures.
+    """Measure every number of docs/validation.md, Anyakwo roller rig (calibration, table, T7 ratios) and draw its figures.
 
     Returns a dict with the calibration, the table rows and the diagrams.
     """
@@ -748,7 +748,7 @@ def report(lam_e: float | None = None, figures: str | None = "docs/figures", dra
 
 # --------------------------------------------------------------------------- command
 def main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - the documented measurement
-    """Measure the numbers and draw the figures of docs/validation_rig.md."""
+    """Measure the numbers and draw the figures of docs/validation.md, Anyakwo roller rig."""
     ap = argparse.ArgumentParser(prog="python -m railfmu.analysis.critical_speed", description=main.__doc__)
     ap.add_argument("--lam-e", type=float, default=None, help="conicity (default: calibrate, nonlinear)")
     ap.add_argument("--figures", default="docs/figures", help="figure directory")

@@ -88,7 +88,7 @@ def test_T7_nonlinear_ratio_is_five_to_the_bisection_tolerance():
 
 
 def test_T7_roller_and_physical_variants_move_the_ratio_away_from_five():
-    """Deviations from 5 are physics, not scaling error (values and explanation in docs/validation_rig.md):
+    """Deviations from 5 are physics, not scaling error (values and explanation in docs/validation.md, Anyakwo roller rig):
     rollers destabilise (smaller patch, negative yaw stiffness: ratio > 5); the physical rig's unscaled
     modulus makes the creep forces ~8.5x stiffer than ideal and its unscaled gravity the gravitational
     stiffness 5x: the rig is relatively more stable (ratio < 5 on track) and hunts at a higher frequency."""

@@ -221,7 +221,7 @@ def _condensed_lateral_stiffness(m: Bogie12) -> float:
 
 
 def _kg_penalty_formula(p) -> float:
-    """Linear gravitational stiffness of the penalty-contact wheelset (derived in docs/validation_cheng.md)."""
+    """Linear gravitational stiffness of the penalty-contact wheelset (derived in docs/validation.md, Cheng 12-DOF)."""
     W0 = p["W_ext"] + p["m_w"] * G_ACC
     lam, a, r0, kc = p["lam"], p["a"], p["r0"], p["k_c"]
     t0 = math.tan(lam)
