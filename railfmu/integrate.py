@@ -18,6 +18,54 @@ from .errors import IntegrationError, ModelError
 Rhs = Callable[[float, np.ndarray], np.ndarray]
 
 
+class ModelRhs:
+    """``f(t, x) = model.rhs(t, x, u(t))`` as an object an integrator can see through.
+
+    Calling it is exactly calling the model. :class:`RK4` additionally asks the
+    model for its compiled step loop (``model.rk4_steps``, see
+    :mod:`railfmu.models._fast`) and, when the model has one, runs the whole
+    interval in it: same arithmetic, no per-step Python.
+
+    Parameters
+    ----------
+    model : railfmu.models.base.Model
+    u : array_like, optional
+        Input vector (SI) held constant.
+    inputs : callable, optional
+        ``u(t)`` instead of a held ``u``; evaluated at the stage times.
+    """
+
+    __slots__ = ("model", "u", "inputs")
+
+    def __init__(self, model, u: Sequence[float] | None = None,
+                 inputs: Callable[[float], Sequence[float]] | None = None):
+        if (u is None) == (inputs is None):
+            raise ModelError("ModelRhs needs exactly one of a held input vector u or an input function inputs(t)")
+        self.model = model
+        self.u = None if u is None else np.asarray(u, dtype=float)
+        self.inputs = inputs
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        u = self.u if self.inputs is None else np.asarray(self.inputs(t), dtype=float)
+        return self.model.rhs(t, x, u)
+
+    def rk4_steps(self, t0: float, x0: np.ndarray, dt: float, n: int) -> np.ndarray | None:
+        """``n`` RK4 steps by the model's compiled loop, or None if it has none (or declined)."""
+        steps = getattr(self.model, "rk4_steps", None)
+        if steps is None:
+            return None
+        if self.inputs is None:
+            U = self.u.reshape(1, -1)
+        else:
+            U = np.empty((3 * n, len(self.model.INPUTS)))
+            for k in range(n):
+                t = t0 + k * dt
+                U[3 * k] = self.inputs(t)
+                U[3 * k + 1] = self.inputs(t + 0.5 * dt)
+                U[3 * k + 2] = self.inputs(t + dt)
+        return steps(x0, U, t0, dt, n)
+
+
 class RK4:
     """Classical fixed-step fourth-order Runge-Kutta.
 
@@ -43,6 +91,10 @@ class RK4:
             return np.array(x0, dtype=float)
         n = max(1, math.ceil(span / self.h - 1e-9))
         dt = span / n
+        if isinstance(f, ModelRhs):
+            xf = f.rk4_steps(t0, np.array(x0, dtype=float), dt, n)
+            if xf is not None:
+                return xf
         x = np.array(x0, dtype=float)
         for k in range(n):
             t = t0 + k * dt
@@ -158,7 +210,7 @@ def simulate(model, t_end: float, *, t0: float = 0.0, x0: np.ndarray | None = No
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     u_def = model.default_inputs()
     ufun = (lambda t: u_def) if inputs is None else (lambda t: np.asarray(inputs(t), dtype=float))
-    f = lambda t, xx: model.rhs(t, xx, ufun(t))  # noqa: E731
+    f = ModelRhs(model, u=u_def) if inputs is None else ModelRhs(model, inputs=inputs)
     n = int(math.floor((t_end - t0) / dt_out + 1e-9))
     ts = t0 + dt_out * np.arange(n + 1)
     X = np.empty((n + 1, len(x)))

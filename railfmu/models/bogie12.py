@@ -67,6 +67,7 @@ from ..contact.kalker import linear_creep
 from ..contact.saturation import polach, saturate_heuristic, saturate_heuristic_pair
 from ..errors import ModelError, ParameterError
 from ..units import G_ACC
+from . import _fast
 from .base import Model, Option, Var
 from .suspension import Element, assemble, imposed_force_matrix
 
@@ -264,6 +265,42 @@ class Bogie12(Model):
         self.INPUTS = tuple(replace(iv, start=(1.0 / v["R"] if iv.name == "curvature" else
                                                v["phi_se"] if iv.name == "cant" else iv.start))
                             for iv in type(self).INPUTS)
+        self._fast = self._pack_fast() if _fast.AVAILABLE else None
+
+    def _pack_fast(self) -> tuple:
+        """Arguments ``(P, I, K, C, q0k, inv_mass)`` of the compiled kernels (:mod:`._fast`).
+
+        ``P`` holds the floats in the ``_fast.B_*`` order; ``I`` the option codes: geometry
+        (0 G0, 1 G1, 2 G2), normal contact (0 penalty, 1 constrained, 2 paper), saturation
+        (0 per_wheel, 1 wheelset_average, 2 polach, 3 linear).
+        """
+        f = _fast
+        v = self._v
+        P = np.zeros(f.B_NP)
+        P[f.B_A], P[f.B_R0], P[f.B_LAM] = self.a, self.r0, self.lam
+        P[f.B_N0], P[f.B_W0], P[f.B_HWEXT], P[f.B_MLOAD], P[f.B_MT] = (self.N0, self.W0, self.h_Wext,
+                                                                     self.m_load, self.m_t)
+        P[f.B_F11], P[f.B_F12], P[f.B_F22], P[f.B_F33], P[f.B_MU] = v["f11"], v["f12"], v["f22"], v["f33"], v["mu"]
+        P[f.B_IWY], P[f.B_KC], P[f.B_CC] = v["I_wy"], v["k_c"], v["c_c"]
+        geo = self.geometry
+        if isinstance(geo, PiecewiseProfile):
+            g = 2
+            P[f.B_LAM] = geo.lam_e
+            P[f.B_D1], P[f.B_D2], P[f.B_LAMR], P[f.B_DELF] = geo.d1, geo.d2, geo.lam_r, geo.delta_f
+            P[f.B_TANF], P[f.B_RD2], P[f.B_DROOT] = geo._tan_f, geo._r_d2, geo._delta_root
+            P[f.B_R0] = geo.r0
+        elif isinstance(geo, ConeFlangeSpring):
+            g = 1
+            P[f.B_DF], P[f.B_KF], P[f.B_EPSF] = geo.d_f, geo.k_f, geo.eps
+        else:
+            g = 0
+        P[f.B_DF] = self._d_flange
+        I = np.array([g, ("penalty", "constrained", "paper").index(self._normal),
+                      ("per_wheel", "wheelset_average", "polach", "linear").index(self._sat_mode)], dtype=np.int64)
+        C = np.ascontiguousarray(self.C, dtype=float)
+        K = np.ascontiguousarray(self.K, dtype=float)
+        return (P, I, K, C, np.ascontiguousarray(self._q0_per_kappa, dtype=float),
+                np.ascontiguousarray(self._inv_mass, dtype=float))
 
     def _elements(self) -> list[Element]:
         v = self._v
@@ -515,6 +552,15 @@ class Bogie12(Model):
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Time derivative of the 24 states (SI)."""
+        if self._fast is not None:
+            self._check_inputs(u)
+            out = _fast.b12_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(out.sum()):
+                return out
+        return self._rhs_python(t, x, u)
+
+    def _rhs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The plain-Python right-hand side (the reference of the compiled kernel)."""
         Q, qd, kin, _, _ = self._generalised(t, x, u, False)
         acc = Q * self._inv_mass
         if kin is not None:
@@ -524,8 +570,33 @@ class Bogie12(Model):
                 acc[o + 2] = dpk * acc[o]
         return np.concatenate((qd, acc))
 
+    def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
+        """``n`` classical RK4 steps of ``dt`` [s] from ``x0`` by the compiled kernel, or None.
+
+        ``U`` [SI] is one input row held over all steps, or ``3*n`` rows: for step ``k`` the inputs
+        at ``t0 + k*dt``, ``+ dt/2`` and ``+ dt``. None means: no compiled kernel, or a stage went
+        non-finite; the caller then integrates with :meth:`rhs` (which raises the typed error).
+        Used by :class:`railfmu.integrate.RK4`; the arithmetic is that of ``RK4.advance``.
+        """
+        if self._fast is None:
+            return None
+        if not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
+            for row in U:
+                self._check_inputs(row)
+        x, ok = _fast.b12_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
+        return x if ok else None
+
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Derived outputs in ``OUTPUTS`` order."""
+        if self._fast is not None:
+            self._check_inputs(u)
+            y = _fast.b12_outputs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(y.sum()):
+                return y
+        return self._outputs_python(t, x, u)
+
+    def _outputs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The plain-Python outputs (the reference of the compiled kernel)."""
         _, _, _, dets, a_lat = self._generalised(t, x, u, True)
         (Q1L, Q1R, P1L, P1R, Fy1L, Fy1R, Fx1L, Fx1R, a1L, a1R, f1L, f1R, Ffl1, _, _) = dets[0]
         (Q2L, Q2R, P2L, P2R, Fy2L, Fy2R, Fx2L, Fx2R, a2L, a2R, f2L, f2R, Ffl2, _, _) = dets[1]

@@ -48,6 +48,7 @@ from ..contact.geometry import ConeFlangeSpring, ConeKnifeEdge, PiecewiseProfile
 from ..contact.saturation import saturate_heuristic, saturate_heuristic_pair
 from ..errors import ModelError
 from ..parameters import ParameterSet
+from . import _fast
 from .base import Model, Option, Var
 from .suspension import Element, assemble
 
@@ -246,6 +247,37 @@ class RollerRig(Model):
         # default input scaled with the model's size
         self.INPUTS = (Var(self.INPUTS[0].name, self.INPUTS[0].unit, self.INPUTS[0].description,
                            V_START_FULL_SCALE * r0 / R0_FULL_SCALE),)
+        self._fast = self._pack_fast() if _fast.AVAILABLE else None
+
+    def _pack_fast(self) -> tuple:
+        """Arguments ``(P, I, KC, inv_mass)`` of the compiled kernels (:mod:`._fast`).
+
+        ``P`` holds the floats in the ``_fast.R_*`` order; ``I`` the option codes: geometry
+        (0 G0, 1 G1, 2 G2), saturation (0 per_wheel, 1 wheelset_average, 2 off), lateral
+        creepage (1 roll_rate, 0 paper).
+        """
+        f = _fast
+        P = np.zeros(f.R_NP)
+        P[f.R_R0], P[f.R_L0], P[f.R_N0], P[f.R_MU] = self.r0, self.l0, self.N0, self.mu
+        geo = self.geometry
+        P[f.R_DF] = self._d_f
+        if isinstance(geo, PiecewiseProfile):
+            g = 2
+            P[f.R_LAM], P[f.R_D1], P[f.R_D2], P[f.R_LAMR] = geo.lam_e, geo.d1, geo.d2, geo.lam_r
+            P[f.R_DELF], P[f.R_TANF], P[f.R_RD2], P[f.R_DROOT] = geo.delta_f, geo._tan_f, geo._r_d2, geo._delta_root
+            P[f.R_HSLOPE] = ROLL_SLOPE_STEP
+        else:
+            g = 1 if self._has_flange_spring else 0
+            P[f.R_LAM] = geo.lam
+            P[f.R_SLOPE] = self._roll_slope
+            if g == 1:
+                P[f.R_KF], P[f.R_EPSF] = geo.k_f, geo.eps
+                P[f.R_DF] = geo.d_f
+        P[f.R_SPIN], P[f.R_XC], P[f.R_MN] = self._spin_factor, self._xc_factor, self._MN_coef
+        P[f.R_F33], P[f.R_F11], P[f.R_F12], P[f.R_F22] = self.f33, self.f11, self.f12, self.f22
+        I = np.array([g, ("per_wheel", "wheelset_average", "off").index(self._sat), 1 if self._roll_rate else 0],
+                     dtype=np.int64)
+        return P, I, np.ascontiguousarray(self._KC, dtype=float), np.ascontiguousarray(self._inv_mass, dtype=float)
 
     # ------------------------------------------------------------------ contact
     def roll_slope(self, y: float) -> float:
@@ -325,6 +357,15 @@ class RollerRig(Model):
         return V
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        if self._fast is not None:
+            self._speed(u)
+            out = _fast.rr_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(out.sum()):
+                return out
+        return self._rhs_python(t, x, u)
+
+    def _rhs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The plain-Python right-hand side (the reference of the compiled kernel)."""
         V = self._speed(u)
         x = np.asarray(x, dtype=float)
         Fy1, Mz1 = self.wheelset_contact(x[0], x[2], x[6], x[8], V)
@@ -339,7 +380,27 @@ class RollerRig(Model):
         out[6:] = acc
         return out
 
+    def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
+        """``n`` RK4 steps by the compiled kernel, or None (see :meth:`Bogie12.rk4_steps
+        <railfmu.models.bogie12.Bogie12.rk4_steps>`)."""
+        if self._fast is None:
+            return None
+        if not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
+            for row in U:
+                self._speed(row)
+        x, ok = _fast.rr_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
+        return x if ok else None
+
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        if self._fast is not None:
+            self._speed(u)
+            y = _fast.rr_outputs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(y.sum()):
+                return y
+        return self._outputs_python(t, x, u)
+
+    def _outputs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The plain-Python outputs (the reference of the compiled kernel)."""
         V = self._speed(u)
         vals: list[float] = []
         for i in (0, 1):
