@@ -195,7 +195,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("plot", help="draw the figures of a results directory",
                         description="Redraw the figures (time histories, Q/P panels, bifurcation diagrams) "
                                     "from a results directory written by run or sweep.")
-    sp.add_argument("results", help="results directory")
+    sp.add_argument("results", nargs="+", help="results directory (several sweep directories: also one "
+                                               "figure with a panel each, as Cheng's Figs. 4-5)")
+    sp.add_argument("--metric", help="metric of the panel figure (default: the first of the scenario)")
+    sp.add_argument("--out", help="file of the panel figure (default: panels_<metric>.png beside the directories)")
     sp.set_defaults(func=_lazy("railfmu.cosim.cli", "cmd_plot", "plot"))
     return p
 

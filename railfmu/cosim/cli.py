@@ -73,9 +73,14 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     from .report import replot
 
-    made = replot(Path(args.results))
+    for r in args.results:
+        if not Path(r).is_dir():
+            raise RailFmuError(f"results directory {r!r} does not exist; write one with 'railfmu run' or "
+                               f"'railfmu sweep' (their --out)")
+    made = replot([Path(r) for r in args.results], metric=args.metric, out=Path(args.out) if args.out else None)
     if not made:
-        raise RailFmuError(f"no results to plot in {args.results}; write some with 'railfmu run' or 'railfmu sweep'")
+        raise RailFmuError(f"no results to plot in {', '.join(args.results)}; write some with 'railfmu run' or "
+                           f"'railfmu sweep'")
     for p in made:
         print(p)
     return 0

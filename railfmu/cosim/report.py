@@ -28,10 +28,12 @@ def write_run(sc: Scenario, r: RunResult, out: Path) -> dict:
     return s
 
 
-def _axis_display(name: str, unit_hint: str | None) -> tuple[str, float]:
-    if name.lower() in ("v", "speed"):
-        return "km/h", 3.6
-    return unit_hint or "", 1.0
+def _axis_display(axis) -> tuple[str, float]:
+    """Unit to show a sweep axis in, and the factor from SI to it."""
+    from ..units import UNITS
+    if axis.unit:
+        return axis.unit, 1.0 / UNITS[axis.unit][0]
+    return "", 1.0
 
 
 def write_sweep(sc: Scenario, summaries: list[dict], out: Path) -> dict:
@@ -55,37 +57,41 @@ def write_sweep(sc: Scenario, summaries: list[dict], out: Path) -> dict:
     return doc
 
 
-def plot_sweep(sc: Scenario, summaries: list[dict], metric: str, path: Path, ax=None) -> Path:
+def plot_sweep(sc: Scenario, summaries: list[dict], metric: str, path: Path | None, ax=None) -> Path | None:
     """The metric against the first axis, one curve per combination of the other axes."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    axes = [a.name for a in sc.sweep]
-    x_name, others = axes[0], axes[1:]
-    unit, fac = _axis_display(x_name, None)
+    x_axis, others = sc.sweep[0], list(sc.sweep[1:])
+    unit, fac = _axis_display(x_axis)
     groups: dict[tuple, list[tuple[float, float]]] = {}
     for s in summaries:
-        key = tuple(s["point"][o] for o in others)
+        key = tuple(s["point"][o.name] for o in others)
         v = s["metrics"].get(metric)
-        groups.setdefault(key, []).append((s["point"][x_name] * fac, math.nan if v is None else v))
+        groups.setdefault(key, []).append((s["point"][x_axis.name] * fac, math.nan if v is None else v))
     own = ax is None
     if own:
-        fig, ax = plt.subplots(figsize=(6, 4))
-    for key, pts in groups.items():
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    styles = ["o-", "s--", "^-.", "d:"]
+    for i, (key, pts) in enumerate(groups.items()):
         pts.sort()
-        lab = ", ".join(f"{o} = {_fmt(o, k)}" for o, k in zip(others, key)) or metric
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", ms=4, label=lab)
+        lab = ", ".join(f"{o.name} = {_fmt(o, k)}" for o, k in zip(others, key)) or metric
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], styles[i % len(styles)], ms=4, label=lab)
     m = next((mm for mm in sc.metrics if mm.name == metric), None)
     if m is not None and m.threshold is not None:
-        ax.axhline(m.threshold, color="k", ls="--", lw=0.8)
-        ax.text(ax.get_xlim()[0], m.threshold, "  dangerous region", va="bottom", fontsize=8)
-        ax.text(ax.get_xlim()[0], m.threshold, "  safe region", va="top", fontsize=8)
-    ax.set_xlabel(f"{x_name} [{unit}]" if unit else x_name)
-    ax.set_ylabel(metric)
+        ax.axhline(m.threshold, color="r", ls="-", lw=0.9)
+        above, below = m.labels or (f"above {m.threshold:g}", f"below {m.threshold:g}")
+        ax.annotate(above, (0.01, m.threshold), xycoords=("axes fraction", "data"), va="bottom", fontsize=8,
+                    color="r", xytext=(2, 2), textcoords="offset points")
+        ax.annotate(below, (0.01, m.threshold), xycoords=("axes fraction", "data"), va="top", fontsize=8,
+                    color="g", xytext=(2, -2), textcoords="offset points")
+    mu = next((s.get("metric_units", {}).get(metric) for s in summaries if s.get("metric_units")), None)
+    ax.set_xlabel(f"{x_axis.name} [{unit}]" if unit else x_axis.name)
+    ax.set_ylabel(f"{metric} [{mu}]" if mu else metric)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(sc.name, fontsize=9)
+    ax.set_title(sc.description or sc.name, fontsize=9)
     if own:
         fig.tight_layout()
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -94,36 +100,74 @@ def plot_sweep(sc: Scenario, summaries: list[dict], metric: str, path: Path, ax=
     return path
 
 
-def _fmt(name: str, v: float) -> str:
-    n = name.lower()
-    if n.startswith("k_"):
-        return f"{from_si(v, 'kN/m'):g} kN/m"
-    if n.startswith("c_"):
-        return f"{from_si(v, 'kN.s/m'):g} kN*s/m"
+def plot_sweep_panels(sweeps: list[tuple[Scenario, list[dict]]], metric: str, path: Path) -> Path:
+    """Several sweeps side by side, two columns (the form of Cheng 2012 Figs. 4-5)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(sweeps)
+    cols = 2 if n > 1 else 1
+    rows = (n + cols - 1) // cols
+    fig, axs = plt.subplots(rows, cols, figsize=(6.0 * cols, 4.0 * rows), squeeze=False)
+    for ax, (sc, sums) in zip(axs.flat, sweeps):
+        plot_sweep(sc, sums, metric, None, ax=ax)
+    for ax in list(axs.flat)[n:]:
+        ax.axis("off")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fmt(axis, v: float) -> str:
+    if axis.unit:
+        from ..units import UNITS
+        return f"{v / UNITS[axis.unit][0]:g} {axis.unit}"
     return f"{v:g}"
 
 
-def replot(results: Path) -> list[Path]:
-    """Redraw the figures of a results directory from its CSV and JSON files."""
-    results = Path(results)
-    made = []
-    for js in sorted(results.glob("*.json")):
-        d = json.loads(js.read_text())
-        if js.name == "sweep.json" or "metrics" not in d:
-            continue
-        csvp = results / f"{js.stem}.csv"
-        if csvp.exists():
-            t, sig, units = read_csv(csvp)
-            made.append(plot_time_histories(t, sig, units, results / f"{js.stem}.png", js.stem,
-                                            default_plot_signals(sig), d.get("failed_at")))
-    if (results / "sweep.json").exists():
-        from .scenario import load_scenario
-        d = json.loads((results / "sweep.json").read_text())
-        first = d["results"][0]["run_id"] if d["results"] else None
-        scp = json.loads((results / "runs" / f"{first}.json").read_text()).get("file") if first else None
-        if scp:
-            sc = load_scenario(scp)
-            sums = [{"run_id": r["run_id"], "point": r["point"], "metrics": r["metrics"]} for r in d["results"]]
-            for m in sc.metrics:
-                made.append(plot_sweep(sc, sums, m.name, results / f"sweep_{m.name}.png"))
+def _sweep_of(results: Path) -> tuple[Scenario, list[dict]] | None:
+    from .scenario import load_scenario
+    if not (results / "sweep.json").exists():
+        return None
+    d = json.loads((results / "sweep.json").read_text())
+    if not d["results"]:
+        return None
+    first = json.loads((results / "runs" / f"{d['results'][0]['run_id']}.json").read_text())
+    sc = load_scenario(first["file"])
+    units = first.get("metric_units", {})
+    return sc, [{"run_id": r["run_id"], "point": r["point"], "metrics": r["metrics"], "metric_units": units}
+                for r in d["results"]]
+
+
+def replot(results: Path | list[Path], metric: str | None = None, out: Path | None = None) -> list[Path]:
+    """Redraw the figures of results directories from their CSV and JSON files.
+
+    With several sweep directories, also draw them as panels of one figure (``out``,
+    default ``<first>/../panels_<metric>.png``).
+    """
+    dirs = [Path(results)] if isinstance(results, (str, Path)) else [Path(r) for r in results]
+    made: list[Path] = []
+    sweeps = []
+    for d in dirs:
+        for js in sorted(d.glob("*.json")):
+            data = json.loads(js.read_text())
+            if js.name == "sweep.json" or "metrics" not in data:
+                continue
+            csvp = d / f"{js.stem}.csv"
+            if csvp.exists():
+                t, sig, units = read_csv(csvp)
+                made.append(plot_time_histories(t, sig, units, d / f"{js.stem}.png", js.stem,
+                                                default_plot_signals(sig), data.get("failed_at")))
+        sw = _sweep_of(d)
+        if sw:
+            sweeps.append(sw)
+            for m in sw[0].metrics:
+                made.append(plot_sweep(sw[0], sw[1], m.name, d / f"sweep_{m.name}.png"))
+    if len(sweeps) > 1:
+        metric = metric or sweeps[0][0].metrics[0].name
+        out = out or dirs[0].parent / f"panels_{metric}.png"
+        made.append(plot_sweep_panels(sweeps, metric, out))
     return made

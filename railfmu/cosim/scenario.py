@@ -98,6 +98,7 @@ class Metric:
     t_from: float | None = None
     t_to: float | None = None
     threshold: float | None = None
+    labels: tuple[str, str] | None = None   # names of the regions above and below the threshold, for figures
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,7 @@ class SweepAxis:
     targets: tuple[str, ...]   # "instance.variable"
     values: tuple[float, ...]  # SI
     reduced: tuple[float, ...] | None = None
+    unit: str | None = None    # unit the values were given in, used to display them
 
 
 @dataclass(frozen=True)
@@ -227,6 +229,15 @@ def _param_value(v: Any, where: str) -> Any:
     return quantity(v, where)
 
 
+def _labels(v: Any, where: str) -> tuple[str, str] | None:
+    if v is None:
+        return None
+    if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, str) for x in v)):
+        raise ScenarioError(f"{where}: give two strings, the regions above and below the threshold, "
+                            f"e.g. [\"dangerous region\", \"safe region\"]")
+    return (v[0], v[1])
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Read and validate a scenario file (path, or the name of a shipped scenario)."""
     path = resolve(name_or_path)
@@ -334,7 +345,7 @@ def parse_scenario(raw: Mapping[str, Any], path: Path | None = None) -> Scenario
     metrics = []
     for mname, m in (raw.get("metrics") or {}).items():
         mw = f"{w}: metrics.{mname}"
-        _check_keys(m, _METRIC_KEYS | {"threshold"}, mw)
+        _check_keys(m, _METRIC_KEYS | {"threshold", "labels"}, mw)
         if "signal" not in m:
             raise ScenarioError(f"{mw}: key 'signal' is missing")
         kind = m.get("kind", "rms")
@@ -343,7 +354,8 @@ def parse_scenario(raw: Mapping[str, Any], path: Path | None = None) -> Scenario
         metrics.append(Metric(mname, _qualified(m["signal"], f"{mw}.signal", instances), kind,
                               quantity(m["from"], f"{mw}.from") if "from" in m else None,
                               quantity(m["to"], f"{mw}.to") if "to" in m else None,
-                              quantity(m["threshold"], f"{mw}.threshold") if "threshold" in m else None))
+                              quantity(m["threshold"], f"{mw}.threshold") if "threshold" in m else None,
+                              _labels(m.get("labels"), f"{mw}.labels")))
 
     axes = []
     sw = raw.get("sweep")
@@ -366,8 +378,14 @@ def parse_scenario(raw: Mapping[str, Any], path: Path | None = None) -> Scenario
             if not vals:
                 raise ScenarioError(f"{aw}: values is empty")
             red = tuple(conv(v, f"{aw}.reduced") for v in a["reduced"]) if "reduced" in a else None
+            if unit is not None:
+                try:
+                    unit = canonical(unit)
+                except ValueError:
+                    raise ScenarioError(f"{aw}.unit: unknown unit {unit!r}; known units: "
+                                        f"{', '.join(sorted(UNITS))}") from None
             axes.append(SweepAxis(a["name"], tuple(_qualified(t, f"{aw}.targets", instances) for t in targets),
-                                  vals, red))
+                                  vals, red, unit))
     return Scenario(name=name, path=path, description=s.get("description", ""), start=start, stop=stop,
                     step=step, algorithm=algorithm, extrapolate=extrapolate, fmus=tuple(fmus), inputs=inputs,
                     connections=tuple(conns), signals=signals, metrics=tuple(metrics), sweep=tuple(axes),

@@ -203,3 +203,14 @@ def test_libcosim_runs_the_ssp_export_and_matches_our_jacobi_runner(fmus, tmp_pa
         a = ours[f"{inst}.{n}"][1:]
         b = np.array(theirs[n])
         assert np.max(np.abs(a - b)) <= 1e-9 * max(1.0, np.max(np.abs(b))), n
+
+
+def test_plot_redraws_and_draws_sweeps_as_panels(fmus, tmp_path, capsys):
+    sc = parse_scenario(_small_sweep(), load_scenario("fig4a_kpx").path)
+    for d in ("a", "b"):
+        run_sweep(sc, tmp_path / d, progress=False)
+    panel = tmp_path / "panels.png"
+    assert main(["plot", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(panel)]) == 0
+    assert panel.stat().st_size > 10_000 and (tmp_path / "a" / "sweep_QP_L1_rms.png").exists()
+    assert main(["plot", str(tmp_path / "missing")]) == 2
+    assert "results directory" in capsys.readouterr().err
