@@ -207,8 +207,9 @@ def test_libcosim_runs_the_ssp_export_and_matches_our_jacobi_runner(fmus, tmp_pa
 
 def test_plot_redraws_and_draws_sweeps_as_panels(fmus, tmp_path, capsys):
     sc = parse_scenario(_small_sweep(), load_scenario("fig4a_kpx").path)
+    from railfmu.cosim.report import write_sweep
     for d in ("a", "b"):
-        run_sweep(sc, tmp_path / d, progress=False)
+        write_sweep(sc, run_sweep(sc, tmp_path / d, progress=False), tmp_path / d)
     panel = tmp_path / "panels.png"
     assert main(["plot", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(panel)]) == 0
     assert panel.stat().st_size > 10_000 and (tmp_path / "a" / "sweep_QP_L1_rms.png").exists()
