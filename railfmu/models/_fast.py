@@ -135,6 +135,8 @@ B_NP = 26
 B_GEO, B_NORMAL, B_SAT = 0, 1, 2
 #: Detail entries per wheelset (as the tuple of Bogie12._wheelset with detail=True).
 B_NDET = 15
+#: Scratch floats of one Bogie12 right-hand-side evaluation.
+B_NWORK = 40
 #: Finite-difference step of Bogie12._kinematic [m].
 KIN_STEP = 1e-7
 
@@ -381,18 +383,22 @@ def _b12_wheelset(P, I, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_
 
 
 @_jit
-def _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out):
-    """Transcription of Bogie12.rhs (and _generalised); writes dx/dt into out[24]. Returns a_lat."""
+def _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out, work):
+    """Transcription of Bogie12.rhs (and _generalised); writes dx/dt into out[24]. Returns a_lat.
+
+    ``work`` is scratch space of B_NWORK floats (no allocation per call).
+    """
     V, kap, cant, agy, agz = u[0], u[1], u[2], u[3], u[4]
     a_lat = V * V * kap - G_ACC * cant - agy
     a_ver = G_ACC + V * V * kap * cant + agz
-    q = np.empty(12)
-    qd = np.empty(12)
+    q = work[0:12]
+    qd = work[12:24]
+    Q = work[24:36]
+    kin = work[36:40]
     for i in range(12):
         q[i] = x[i]
         qd[i] = x[12 + i]
     constrained = I[B_NORMAL] == 1
-    kin = np.zeros(4)
     if constrained:
         geo = I[B_GEO]
         for j in range(2):
@@ -404,7 +410,6 @@ def _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out):
             qd[o + 2] = dpk * qd[o]
             kin[2 * j] = dzk
             kin[2 * j + 1] = dpk
-    Q = np.empty(12)
     for i in range(12):
         s1 = 0.0
         s2 = 0.0
@@ -449,7 +454,7 @@ def b12_rhs(x, u, P, I, K, C, q0k, inv_mass):
     """dx/dt of Bogie12 (24 states), or NaN in entry 0 when the result is not finite."""
     out = np.empty(24)
     det = np.empty(0)
-    _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out)
+    _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out, np.empty(B_NWORK))
     return out
 
 
@@ -458,7 +463,7 @@ def b12_outputs(x, u, P, I, K, C, q0k, inv_mass):
     """Bogie12.outputs (32 values, OUTPUTS order)."""
     out = np.empty(24)
     det = np.empty(2 * B_NDET)
-    a_lat = _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out)
+    a_lat = _b12_rhs_into(x, u, P, I, K, C, q0k, inv_mass, det, out, np.empty(B_NWORK))
     y = np.empty(32)
     Q1L, Q1R, P1L, P1R = det[0], det[1], det[2], det[3]
     Q2L, Q2R, P2L, P2R = det[15], det[16], det[17], det[18]
@@ -493,6 +498,7 @@ def b12_rk4(x0, U, t0, dt, n, P, I, K, C, q0k, inv_mass):
     k3 = np.empty(nx)
     k4 = np.empty(nx)
     xs = np.empty(nx)
+    wk = np.empty(B_NWORK)
     held = U.shape[0] == 1
     half = 0.5 * dt
     w = dt / 6.0
@@ -500,16 +506,16 @@ def b12_rk4(x0, U, t0, dt, n, P, I, K, C, q0k, inv_mass):
         r0 = 0 if held else 3 * k
         r1 = 0 if held else 3 * k + 1
         r2 = 0 if held else 3 * k + 2
-        _b12_rhs_into(x, U[r0], P, I, K, C, q0k, inv_mass, det, k1)
+        _b12_rhs_into(x, U[r0], P, I, K, C, q0k, inv_mass, det, k1, wk)
         for i in range(nx):
             xs[i] = x[i] + half * k1[i]
-        _b12_rhs_into(xs, U[r1], P, I, K, C, q0k, inv_mass, det, k2)
+        _b12_rhs_into(xs, U[r1], P, I, K, C, q0k, inv_mass, det, k2, wk)
         for i in range(nx):
             xs[i] = x[i] + half * k2[i]
-        _b12_rhs_into(xs, U[r1], P, I, K, C, q0k, inv_mass, det, k3)
+        _b12_rhs_into(xs, U[r1], P, I, K, C, q0k, inv_mass, det, k3, wk)
         for i in range(nx):
             xs[i] = x[i] + dt * k3[i]
-        _b12_rhs_into(xs, U[r2], P, I, K, C, q0k, inv_mass, det, k4)
+        _b12_rhs_into(xs, U[r2], P, I, K, C, q0k, inv_mass, det, k4, wk)
         for i in range(nx):
             x[i] = x[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if not _finite(x):

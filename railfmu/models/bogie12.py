@@ -580,7 +580,9 @@ class Bogie12(Model):
         """
         if self._fast is None:
             return None
-        if not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
+        if U.shape[0] == 1:
+            self._check_inputs(U[0])
+        elif not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
             for row in U:
                 self._check_inputs(row)
         x, ok = _fast.b12_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)

@@ -385,7 +385,9 @@ class RollerRig(Model):
         <railfmu.models.bogie12.Bogie12.rk4_steps>`)."""
         if self._fast is None:
             return None
-        if not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
+        if U.shape[0] == 1:
+            self._speed(U[0])
+        elif not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
             for row in U:
                 self._speed(row)
         x, ok = _fast.rr_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
