@@ -1,0 +1,614 @@
+"""railfmu benchmarks: model throughput, co-simulation overhead, sweep scaling and memory.
+
+Usage (from the repository root)::
+
+    python benchmarks/run.py [--quick] [--out benchmarks/results.json] [--fmu-dir DIR]
+
+Prints a table and writes it, with the machine and every raw number, as JSON.
+``benchmarks/README.md`` explains each measurement and its target.
+
+The FMUs are built from the current sources into a temporary directory (about 1 s)
+unless ``--fmu-dir`` names a directory of FMUs built from them. Heavy parts run in
+fresh subprocesses (JIT warm-up, sweeps, peak memory) so that every number is what a
+user's process sees.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+#: The targets of issue 8 (see benchmarks/README.md).
+TARGET_REALTIME = 100.0      # Bogie12, default accuracy, one core: simulated s per wall s
+TARGET_OVERHEAD = 1.2        # co-simulation wall time / direct integration wall time
+TARGET_EFFICIENCY = 0.80     # 2-worker sweep: t1 / (2 t2)
+TARGET_MEM_GROWTH = 0.05     # "flat": RSS growth over the last 90 % of a 100-run sweep, fraction of the peak
+
+# durations [s of simulated time] and sizes: full, quick
+SIZES = {
+    "full": dict(direct=10.0, python=2.0, fmu=10.0, cosim=10.0, sweep_runs=16, sweep_stop=10.0,
+                 mem_runs=100, mem_stop=0.5, repeats=3),
+    "quick": dict(direct=2.0, python=0.5, fmu=1.0, cosim=2.0, sweep_runs=4, sweep_stop=1.0,
+                  mem_runs=100, mem_stop=0.05, repeats=1),
+}
+
+
+# --------------------------------------------------------------------------- machine
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = (math.nan,) * 3
+    from railfmu.models import _fast
+    try:
+        import numba
+        nb = numba.__version__
+    except Exception:  # noqa: BLE001
+        nb = None
+    import numpy
+    import scipy
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "platform": platform.platform(), "numpy": numpy.__version__, "scipy": scipy.__version__,
+            "numba": nb, "compiled_kernels": _fast.AVAILABLE, "load_average_at_start": list(load)}
+
+
+def rss_kb(pid: int | str = "self", field: str = "VmRSS") -> int:
+    """Resident set size [kB] of a process from /proc (0 if unreadable); ``field="VmHWM"`` gives its peak.
+
+    (``getrusage().ru_maxrss`` is not used for peaks: on Linux a child inherits its parent's
+    high-water mark at fork, so a small child of a big benchmark process would report the parent's.)
+    """
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith(field + ":"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def children_of(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+# --------------------------------------------------------------------------- scenarios
+def write_scenarios(d: Path, size: dict) -> dict[str, Path]:
+    """Scenario files of the benchmarks (data, like scenarios/*.toml)."""
+    d.mkdir(parents=True, exist_ok=True)
+    track = ('[fmus.track]\nfmu = "TrackCurvature"\nparameters = { L_tan = 0.0, L_tr1 = 0.0, '
+             'L_circ = 100000.0, L_tr2 = 0.0, R = 6250.0, phi_c = 0.0 }\n')
+    conn = ('[[connections]]\nfrom = "track.curvature"\nto = "bogie.curvature"\n\n'
+            '[[connections]]\nfrom = "track.cant"\nto = "bogie.cant"\n')
+    files = {
+        "bogie_alone": f"""[scenario]
+name = "bench_bogie12"
+stop = {size['fmu']}
+step = 0.005
+
+[fmus.bogie]
+fmu = "Bogie12"
+
+[record]
+signals = ["bogie.y1", "bogie.QP_L1"]
+""",
+        "rig_alone": f"""[scenario]
+name = "bench_roller_rig"
+stop = {size['fmu']}
+step = 0.005
+
+[fmus.rig]
+fmu = "RollerRig"
+
+[record]
+signals = ["rig.y1", "rig.psi1"]
+""",
+    }
+    speeds = np.linspace(150.0, 400.0, size["sweep_runs"]).round(3).tolist()
+    files["sweep_speed"] = f"""[scenario]
+name = "bench_sweep"
+stop = {size['sweep_stop']}
+step = 0.005
+
+{track}
+[fmus.bogie]
+fmu = "Bogie12"
+
+[inputs]
+"bogie.a_gy" = 0.0
+"bogie.a_gz" = 0.0
+
+{conn}
+[record]
+signals = ["bogie.QP_L1", "bogie.y1"]
+
+[metrics]
+QP_L1_max = {{ signal = "bogie.QP_L1", kind = "max" }}
+
+[[sweep.axis]]
+name = "V"
+targets = ["bogie.V", "track.V"]
+unit = "km/h"
+values = {speeds}
+"""
+    mem_speeds = np.linspace(100.0, 400.0, size["mem_runs"]).round(4).tolist()
+    files["sweep_memory"] = files["sweep_speed"].replace(f"stop = {size['sweep_stop']}",
+                                                        f"stop = {size['mem_stop']}") \
+        .replace(f"values = {speeds}", f"values = {mem_speeds}").replace('name = "bench_sweep"',
+                                                                         'name = "bench_sweep_memory"')
+    out = {}
+    for k, text in files.items():
+        p = d / f"{k}.toml"
+        p.write_text(text)
+        out[k] = p
+    return out
+
+
+def truncated(sc, stop: float):
+    """The scenario ``sc`` with another stop time."""
+    from railfmu.cosim.scenario import parse_scenario
+    raw = dict(sc.raw)
+    raw["scenario"] = dict(raw["scenario"], stop=stop)
+    return parse_scenario(raw, sc.path)
+
+
+# --------------------------------------------------------------------------- (a) direct throughput
+def best_of(fn, repeats: int) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def direct_throughput(model_cls, T: float, repeats: int, python: bool = False) -> dict:
+    from railfmu.integrate import RK4, simulate
+    m = model_cls()
+    if python:
+        m._fast = None
+    h = getattr(model_cls, "DEFAULT_STEP", 5e-4)
+    x0 = m.initial_state({"y1": 1e-3})
+    simulate(m, min(T, 0.05), x0=x0, integrator=RK4(h))     # warm-up (JIT cache load)
+    wall = best_of(lambda: simulate(m, T, x0=x0, integrator=RK4(h)), repeats)
+    return {"simulated_s": T, "step_s": h, "wall_s": wall, "realtime_factor": T / wall,
+            "path": "python" if python or m._fast is None else "compiled"}
+
+
+# --------------------------------------------------------------------------- (a, b) runner
+def timed_run(sc, fmu_dir: Path, overrides=None) -> dict:
+    """run_scenario wall time, and the stepping phase timed through the progress callback."""
+    from railfmu.cosim.master import run_scenario
+    marks: list[tuple[int, float]] = []
+    t = time.perf_counter()
+    r = run_scenario(sc, overrides=overrides, fmu_dir=fmu_dir,
+                     progress=lambda done, n: marks.append((done, time.perf_counter())))
+    wall = time.perf_counter() - t
+    if r.status != "ok":
+        raise RuntimeError(f"benchmark run {sc.name} failed: {r.message}")
+    (n0, t0), (n1, t1) = marks[0], marks[-1]
+    per_step = (t1 - t0) / (n1 - n0)
+    return {"wall_s": wall, "stepping_s": per_step * sc.n_steps, "steps": sc.n_steps, "result": r}
+
+
+def fmu_throughput(path: Path, fmu_dir: Path, repeats: int) -> dict:
+    from railfmu.cosim.scenario import load_scenario
+    sc = load_scenario(path)
+    best = None
+    for _ in range(repeats):
+        r = timed_run(sc, fmu_dir)
+        if best is None or r["wall_s"] < best["wall_s"]:
+            best = r
+    T = sc.stop - sc.start
+    return {"simulated_s": T, "comm_step_s": sc.step, "wall_s": best["wall_s"], "stepping_s": best["stepping_s"],
+            "realtime_factor": T / best["wall_s"], "realtime_factor_stepping": T / best["stepping_s"]}
+
+
+def direct_earthquake_curve(sc) -> dict:
+    """The earthquake_curve chain without FMI: the same three models, step and Gauss-Seidel order."""
+    from railfmu.integrate import RK4, ModelRhs
+    from railfmu.models.bogie12 import Bogie12
+    from railfmu.models.earthquake import Earthquake
+    from railfmu.models.track import TrackCurvature
+    from railfmu.parameters.earthquake import earthquake_default
+    from railfmu.parameters.track_layout import track_layout_default
+
+    t_start = time.perf_counter()
+    spec = {f.instance: f for f in sc.fmus}
+
+    def params(ps, inst):
+        fields = {k: v for k, v in spec[inst].parameters.items() if k in ps}
+        return ps.with_overrides(fields, source="benchmark") if fields else ps
+
+    track = TrackCurvature(params(track_layout_default(), "track"))
+    quake = Earthquake(params(earthquake_default(), "quake"))
+    from railfmu.parameters import get_parameter_set
+    bogie = Bogie12(params(get_parameter_set("cheng2012"), "bogie"))
+    V_b = sc.inputs.get("bogie.V", bogie.default_inputs()[0])
+    V_t = sc.inputs.get("track.V", track.default_inputs()[0])
+    rk_t = RK4(getattr(TrackCurvature, "DEFAULT_STEP", 5e-4))
+    rk_b = RK4(Bogie12.DEFAULT_STEP)
+    t0, h, N = sc.start, sc.step, sc.n_steps
+    ut = np.array([V_t])
+    xt = track.initial_state()
+    xb = bogie.initial_state()
+    kc = track.outputs(t0, xt, ut)
+    ag = quake.outputs(t0, np.zeros(0), np.zeros(0))
+    ub = np.array([V_b, kc[0], kc[1], ag[0], ag[1]])
+    y1 = np.empty(N + 1)
+    qp = np.empty(N + 1)
+    yb = bogie.outputs(t0, xb, ub)
+    y1[0], qp[0] = xb[0], yb[0]
+    t_loop = time.perf_counter()
+    for k in range(N):
+        t = t0 + k * h
+        t1 = t + h
+        xt = rk_t.advance(ModelRhs(track, u=ut), t, xt, t1)
+        track.check_state(t1, xt)
+        kc = track.outputs(t1, xt, ut)
+        ag = quake.outputs(t1, np.zeros(0), np.zeros(0))
+        ub = np.array([V_b, kc[0], kc[1], ag[0], ag[1]])
+        xb = rk_b.advance(ModelRhs(bogie, u=ub), t, xb, t1)
+        bogie.check_state(t1, xb)
+        yb = bogie.outputs(t1, xb, ub)
+        y1[k + 1], qp[k + 1] = xb[0], yb[0]
+    t_end = time.perf_counter()
+    return {"wall_s": t_end - t_start, "stepping_s": t_end - t_loop, "y1": y1, "QP_L1": qp}
+
+
+def cosim_overhead(fmu_dir: Path, T: float, repeats: int) -> dict:
+    from railfmu.cosim.scenario import load_scenario
+    sc = truncated(load_scenario("earthquake_curve"), T)
+    co = None
+    for _ in range(repeats):
+        r = timed_run(sc, fmu_dir)
+        if co is None or r["wall_s"] < co["wall_s"]:
+            co = r
+    direct_earthquake_curve(truncated(sc, min(T, 0.1)))      # warm-up
+    di = None
+    for _ in range(repeats):
+        r = direct_earthquake_curve(sc)
+        if di is None or r["wall_s"] < di["wall_s"]:
+            di = r
+    res = co["result"]
+    y1_c = res["bogie.y1"]
+    qp_c = res["bogie.QP_L1"]
+    agree = {"y1_max_abs_diff_m": float(np.max(np.abs(y1_c - di["y1"]))),
+             "y1_max_abs_m": float(np.max(np.abs(di["y1"]))),
+             "QP_L1_max_abs_diff": float(np.max(np.abs(qp_c - di["QP_L1"])))}
+    return {"simulated_s": T, "comm_step_s": sc.step, "cosim_wall_s": co["wall_s"],
+            "cosim_stepping_s": co["stepping_s"], "direct_wall_s": di["wall_s"],
+            "direct_stepping_s": di["stepping_s"], "ratio_total": co["wall_s"] / di["wall_s"],
+            "ratio_stepping": co["stepping_s"] / di["stepping_s"],
+            "cosim_realtime_factor": T / co["wall_s"], "direct_realtime_factor": T / di["wall_s"],
+            "agreement": agree}
+
+
+def fmi_call_costs(fmu_dir: Path, n: int = 2000) -> dict:
+    """Wall time of single FMI calls [us] on the Earthquake FMU (no states: doStep is the adapter's own cost
+    plus two interpolations) and on Bogie12 (setReal of one input)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    out = {}
+    tmp = Path(tempfile.mkdtemp(prefix="railfmu-bench-fmi-"))
+    try:
+        slaves = {}
+        for name in ("Earthquake", "Bogie12"):
+            path = str(fmu_dir / f"{name}.fmu")
+            md = read_model_description(path, validate=False)
+            s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, unzipdir=str(tmp / name)),
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name.lower())
+            s.instantiate()
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            vr = {v.name: v.valueReference for v in md.modelVariables}
+            slaves[name] = (s, vr)
+        q, vq = slaves["Earthquake"]
+        b, vb = slaves["Bogie12"]
+        h = 0.005
+        t = time.perf_counter()
+        for k in range(n):
+            q.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        out["doStep_stateless_us"] = (time.perf_counter() - t) / n * 1e6
+        ids = [vq["a_gy"]]
+        t = time.perf_counter()
+        for _ in range(n):
+            q.getReal(ids)
+        out["getReal_1_us"] = (time.perf_counter() - t) / n * 1e6
+        ids = [vq["a_gy"], vq["a_gz"]]
+        t = time.perf_counter()
+        for _ in range(n):
+            q.getReal(ids)
+        out["getReal_2_us"] = (time.perf_counter() - t) / n * 1e6
+        iv = [vb["a_gy"]]
+        t = time.perf_counter()
+        for _ in range(n):
+            b.setReal(iv, [0.0])
+        out["setReal_1_us"] = (time.perf_counter() - t) / n * 1e6
+        for s, _ in slaves.values():
+            s.terminate()
+            s.freeInstance()
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+# --------------------------------------------------------------------------- subprocess helpers
+_SWEEP_CHILD = r"""
+import json, os, sys, time, tempfile
+from pathlib import Path
+sys.path.insert(0, {root!r})
+from benchmarks.run import rss_kb, children_of
+from railfmu.cosim.scenario import load_scenario
+from railfmu.cosim.sweep import run_sweep
+sc = load_scenario({path!r})
+series = []
+me = os.getpid()
+def on_result(s):
+    kids = children_of(me)
+    series.append([len(series) + 1, rss_kb(), sum(rss_kb(k) for k in kids), max([rss_kb(k) for k in kids] or [0]),
+                   rss_kb(field="VmHWM"), sum(rss_kb(k, "VmHWM") for k in kids)])
+out = tempfile.mkdtemp(prefix="railfmu-bench-sweep-")
+t = time.perf_counter()
+res = run_sweep(sc, Path(out), workers={workers}, fmu_dir=Path({fmu_dir!r}), progress=False, on_result=on_result)
+wall = time.perf_counter() - t
+import shutil; shutil.rmtree(out, ignore_errors=True)
+print(json.dumps({{"wall_s": wall, "runs": len(res), "series": series, "hwm_self_kb": rss_kb(field="VmHWM")}}))
+"""
+
+_RUN_CHILD = r"""
+import json, sys, time
+sys.path.insert(0, {root!r})
+from pathlib import Path
+from benchmarks.run import rss_kb
+from railfmu.cosim.scenario import load_scenario
+from railfmu.cosim.master import run_scenario
+t = time.perf_counter()
+r = run_scenario(load_scenario({name!r}), fmu_dir=Path({fmu_dir!r}))
+print(json.dumps({{"wall_s": time.perf_counter() - t, "status": r.status,
+                  "hwm_self_kb": rss_kb(field="VmHWM")}}))
+"""
+
+_JIT_CHILD = r"""
+import json, sys, time
+sys.path.insert(0, {root!r})
+t = time.perf_counter()
+try:
+    import numba
+except Exception:
+    numba = None
+t_numba = time.perf_counter() - t
+from railfmu.models import _fast
+w = _fast.warm_up()
+print(json.dumps({{"numba_import_s": t_numba, "warm_up_s": w, "available": _fast.AVAILABLE}}))
+"""
+
+
+_COSIM_CHILD = r"""
+import json, sys
+sys.path.insert(0, {root!r})
+from pathlib import Path
+from benchmarks.run import cosim_overhead
+r = cosim_overhead(Path({fmu_dir!r}), {T!r}, 1)
+print(json.dumps(r))
+"""
+
+
+def child(code: str, env: dict | None = None, timeout: float = 900) -> dict:
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout,
+                       env=env or os.environ.copy(), cwd=str(ROOT))
+    if p.returncode != 0:
+        raise RuntimeError(f"benchmark subprocess failed ({p.returncode}):\n{p.stderr[-3000:]}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def jit_warm_up() -> dict:
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory(prefix="railfmu-bench-cache-") as cache:
+        env["RAILFMU_CACHE_DIR"] = cache
+        cold = child(_JIT_CHILD.format(root=str(ROOT)), env)
+        warm = child(_JIT_CHILD.format(root=str(ROOT)), env)
+    return {"available": cold["available"], "numba_import_s": warm["numba_import_s"],
+            "compile_cold_cache_s": cold["warm_up_s"], "load_warm_cache_s": warm["warm_up_s"]}
+
+
+def sweep_scaling(path: Path, fmu_dir: Path) -> dict:
+    r1 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=1, fmu_dir=str(fmu_dir)))
+    r2 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=2, fmu_dir=str(fmu_dir)))
+    return {"runs": r1["runs"], "t1_s": r1["wall_s"], "t2_s": r2["wall_s"],
+            "runs_per_s_1": r1["runs"] / r1["wall_s"], "runs_per_s_2": r2["runs"] / r2["wall_s"],
+            "efficiency": r1["wall_s"] / (2.0 * r2["wall_s"])}
+
+
+def memory(path: Path, fmu_dir: Path) -> dict:
+    run = child(_RUN_CHILD.format(root=str(ROOT), name="earthquake_curve", fmu_dir=str(fmu_dir)))
+    sw = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=2, fmu_dir=str(fmu_dir)))
+    # runs done, parent kB, workers' sum kB, largest worker kB, parent peak kB, workers' peaks summed kB
+    s = np.array(sw["series"], dtype=float)
+    total = s[:, 1] + s[:, 2]
+    n = len(s)
+    i10 = max(0, n // 10 - 1)
+    growth_total = float(total[-1] - total[i10])
+    growth_worker = float(s[-1, 3] - s[i10, 3])
+    k = np.arange(i10, n)
+    slope = float(np.polyfit(s[k, 0], total[k], 1)[0]) if len(k) > 2 else 0.0
+    peak = float(max(total.max(), 1.0))
+    return {"three_fmu_run_peak_rss_mb": run["hwm_self_kb"] / 1024.0,
+            "sweep_runs": sw["runs"], "sweep_wall_s": sw["wall_s"],
+            "sweep_parent_peak_rss_mb": sw["hwm_self_kb"] / 1024.0,
+            "sweep_workers_peak_rss_sum_mb": float(s[:, 5].max()) / 1024.0,
+            "sweep_peak_rss_mb": (sw["hwm_self_kb"] + float(s[:, 5].max())) / 1024.0,
+            "sweep_total_rss_max_sampled_mb": peak / 1024.0,
+            "sweep_total_rss_at_10pct_mb": float(total[i10]) / 1024.0,
+            "sweep_total_rss_at_end_mb": float(total[-1]) / 1024.0,
+            "growth_last_90pct_mb": growth_total / 1024.0,
+            "largest_worker_growth_last_90pct_mb": growth_worker / 1024.0,
+            "slope_kb_per_run": slope,
+            "growth_fraction": growth_total / peak,
+            "series_kb": sw["series"]}
+
+
+# --------------------------------------------------------------------------- table
+def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
+    a = r["throughput"]
+    rows = []
+
+    def ok(v: bool | None) -> str:
+        return "-" if v is None else ("yes" if v else "NO")
+
+    for name in ("Bogie12", "RollerRig"):
+        d = a[f"{name}_direct"]
+        tgt = f">= {TARGET_REALTIME:g}x" if name == "Bogie12" else ""
+        met = d["realtime_factor"] >= TARGET_REALTIME if name == "Bogie12" else None
+        rows.append((f"{name} direct, {d['path']} (simulate, RK4 h = {d['step_s'] * 1e3:g} ms)",
+                     f"{d['realtime_factor']:.1f}x real time", tgt, ok(met)))
+        p = a[f"{name}_python"]
+        rows.append((f"{name} direct, pure Python (reference path)", f"{p['realtime_factor']:.1f}x real time",
+                     "", "-"))
+        f = a[f"{name}_fmu"]
+        rows.append((f"{name} FMU under railfmu runner ({f['comm_step_s'] * 1e3:g} ms comm. step)",
+                     f"{f['realtime_factor']:.1f}x real time ({f['realtime_factor_stepping']:.1f}x stepping)",
+                     "", "-"))
+    c = r["cosim_overhead"]
+    rows.append(("earthquake_curve co-sim / direct, whole run (incl. FMU load)",
+                 f"{c['ratio_total']:.2f} ({c['cosim_wall_s']:.2f} s / {c['direct_wall_s']:.2f} s)", "", "-"))
+    rows.append(("earthquake_curve co-sim / direct, stepping",
+                 f"{c['ratio_stepping']:.2f} ({c['cosim_stepping_s']:.2f} s / {c['direct_stepping_s']:.2f} s)",
+                 f"<= {TARGET_OVERHEAD:g}", ok(c["ratio_stepping"] <= TARGET_OVERHEAD)))
+    c = r["cosim_overhead_python"]
+    rows.append(("  the same, pure-Python models (RAILFMU_JIT=0), stepping",
+                 f"{c['ratio_stepping']:.2f} ({c['cosim_stepping_s']:.2f} s / {c['direct_stepping_s']:.2f} s)",
+                 "", "-"))
+    f = r["fmi_call_costs"]
+    rows.append(("FMI call cost: doStep (stateless FMU) / getReal / setReal",
+                 f"{f['doStep_stateless_us']:.0f} / {f['getReal_1_us']:.0f} / {f['setReal_1_us']:.0f} us", "", "-"))
+    s = r["sweep"]
+    rows.append((f"sweep of {s['runs']} runs, 1 worker / 2 workers",
+                 f"{s['runs_per_s_1']:.2f} / {s['runs_per_s_2']:.2f} runs/s", "", "-"))
+    rows.append(("sweep 2-worker efficiency t1/(2 t2)", f"{100 * s['efficiency']:.0f} %",
+                 f">= {100 * TARGET_EFFICIENCY:g} %", ok(s["efficiency"] >= TARGET_EFFICIENCY)))
+    m = r["memory"]
+    rows.append(("peak RSS, three-FMU run (earthquake_curve)", f"{m['three_fmu_run_peak_rss_mb']:.0f} MB", "", "-"))
+    rows.append((f"peak RSS, {m['sweep_runs']}-run sweep, parent + 2 workers",
+                 f"{m['sweep_peak_rss_mb']:.0f} MB ({m['sweep_parent_peak_rss_mb']:.0f} + "
+                 f"{m['sweep_workers_peak_rss_sum_mb']:.0f})", "", "-"))
+    rows.append(("  RSS growth over its last 90 % of runs",
+                 f"{m['growth_last_90pct_mb']:+.1f} MB ({m['slope_kb_per_run']:+.0f} kB/run)",
+                 f"<= {100 * TARGET_MEM_GROWTH:g} % of peak", ok(m["growth_fraction"] <= TARGET_MEM_GROWTH)))
+    j = r["jit"]
+    if j["available"]:
+        rows.append(("JIT per process: compile (empty cache) / load (cached)",
+                     f"{j['compile_cold_cache_s']:.1f} s / {j['load_warm_cache_s']:.2f} s", "", "-"))
+    else:
+        rows.append(("compiled kernels", "not available (numba missing or RAILFMU_JIT=0)", "", "-"))
+    return rows
+
+
+def table(rows) -> str:
+    header = ("measurement", "value", "target", "met")
+    w = [max(len(str(x[i])) for x in [header, *rows]) for i in range(4)]
+    line = lambda r: "| " + " | ".join(str(c).ljust(w[i]) for i, c in enumerate(r)) + " |"  # noqa: E731
+    return "\n".join([line(header), "|" + "|".join("-" * (x + 2) for x in w) + "|", *map(line, rows)])
+
+
+# --------------------------------------------------------------------------- main
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (CI smoke test, about a minute)")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results.json"), help="JSON result file")
+    ap.add_argument("--fmu-dir", default=None, help="use these FMUs instead of building them")
+    args = ap.parse_args(argv)
+    mode = "quick" if args.quick else "full"
+    size = SIZES[mode]
+    t_all = time.perf_counter()
+    work = Path(tempfile.mkdtemp(prefix="railfmu-bench-"))
+    try:
+        info = machine()
+        print(f"railfmu benchmarks ({mode}) on {info['cpu']}, {info['cores']} cores, Python {info['python']}, "
+              f"compiled kernels: {info['compiled_kernels']}", file=sys.stderr)
+        if args.fmu_dir:
+            fmu_dir = Path(args.fmu_dir).resolve()
+        else:
+            from railfmu.fmu.build import build_all
+            fmu_dir = work / "fmus"
+            build_all(fmu_dir)
+        scen = write_scenarios(work / "scenarios", size)
+        from railfmu.models.bogie12 import Bogie12
+        from railfmu.models.roller_rig import RollerRig
+
+        res: dict = {"machine": info, "mode": mode, "command": "python benchmarks/run.py" +
+                     (" --quick" if args.quick else "")}
+        print("  JIT warm-up ...", file=sys.stderr)
+        res["jit"] = jit_warm_up()
+        print("  throughput ...", file=sys.stderr)
+        res["throughput"] = {
+            "Bogie12_direct": direct_throughput(Bogie12, size["direct"], size["repeats"]),
+            "Bogie12_python": direct_throughput(Bogie12, size["python"], 1, python=True),
+            "RollerRig_direct": direct_throughput(RollerRig, size["direct"], size["repeats"]),
+            "RollerRig_python": direct_throughput(RollerRig, size["python"], 1, python=True),
+            "Bogie12_fmu": fmu_throughput(scen["bogie_alone"], fmu_dir, size["repeats"]),
+            "RollerRig_fmu": fmu_throughput(scen["rig_alone"], fmu_dir, size["repeats"]),
+        }
+        print("  co-simulation overhead ...", file=sys.stderr)
+        res["cosim_overhead"] = cosim_overhead(fmu_dir, size["cosim"], size["repeats"])
+        res["cosim_overhead_python"] = child(_COSIM_CHILD.format(root=str(ROOT), fmu_dir=str(fmu_dir),
+                                                                 T=size["python"]),
+                                             dict(os.environ, RAILFMU_JIT="0"))
+        res["fmi_call_costs"] = fmi_call_costs(fmu_dir)
+        print("  sweep scaling ...", file=sys.stderr)
+        res["sweep"] = sweep_scaling(scen["sweep_speed"], fmu_dir)
+        print("  memory ...", file=sys.stderr)
+        res["memory"] = memory(scen["sweep_memory"], fmu_dir)
+        res["benchmark_wall_s"] = time.perf_counter() - t_all
+        rows = rows_of(res)
+        res["table"] = [dict(zip(("measurement", "value", "target", "met"), r)) for r in rows]
+        text = table(rows)
+        head = (f"Machine: {info['cpu']}, {info['cores']} cores, Python {info['python']}, numpy {info['numpy']}, "
+                f"numba {info['numba'] or 'not installed'}; load average at start "
+                f"{info['load_average_at_start'][0]:.2f}. Command: `{res['command']}` "
+                f"({res['benchmark_wall_s']:.0f} s).")
+        print(head)
+        print()
+        print(text)
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(res, indent=1, default=float) + "\n")
+        print(f"\nwritten {out}", file=sys.stderr)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
