@@ -429,7 +429,8 @@ def child(code: str, env: dict | None = None, timeout: float = 900) -> dict:
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout,
                        env=env or os.environ.copy(), cwd=str(ROOT))
     if p.returncode != 0:
-        raise RuntimeError(f"benchmark subprocess failed ({p.returncode}):\n{p.stderr[-3000:]}")
+        raise RuntimeError(f"benchmark subprocess failed (exit status {p.returncode}); its script:\n{code}\n"
+                           f"its stdout:\n{p.stdout[-2000:]}\nits stderr:\n{p.stderr[-3000:]}")
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 

@@ -21,9 +21,10 @@ Switches and caching
 * Compiled code is cached on disk (numba ``cache=True``). An FMU runs the
   railfmu sources from a fresh extraction directory every time it is loaded,
   where numba's default cache (keyed by file path and modification time) never
-  hits; the cache locator below keys it by the SHA-256 of the source instead,
-  under ``$RAILFMU_CACHE_DIR`` (default ``~/.cache/railfmu/numba``), so a
-  host process pays the compilation once per source version, not per load.
+  hits; the cache locator below keys it by the module name and the SHA-256 of
+  the source instead, under ``$RAILFMU_CACHE_DIR`` (default
+  ``~/.cache/railfmu/numba``), so a host process pays the compilation once per
+  source version, not per load.
 
 Option codes (``I`` arrays) are documented next to the packing functions in the
 model modules (``Bogie12._pack_fast``, ``RollerRig._pack_fast``).
@@ -74,7 +75,9 @@ def _install_hash_locator(nb) -> bool:
             with open(py_file, "rb") as fh:
                 self._hash = hashlib.sha256(fh.read()).hexdigest()[:20]
             base = os.environ.get(_ENV_CACHE) or os.path.join(Path.home(), ".cache", "railfmu", "numba")
-            self._cache_path = os.path.join(base, self._hash)
+            # one directory per source version and module name: a cached kernel refers to its module by
+            # name, so an FMU's bundled copy (railfmu_b<hash>) never loads code written by another copy
+            self._cache_path = os.path.join(base, f"{py_func.__module__}-{self._hash}")
 
         def ensure_cache_path(self):
             os.makedirs(self._cache_path, exist_ok=True)
