@@ -290,23 +290,43 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
         g = by_inst.setdefault(inst.name, {"Real": [], "Integer": [], "Boolean": []})
         g["Integer" if v.type == "Enumeration" else v.type if v.type in g else "Real"].append((v.vr, q))
 
-    def sample() -> dict[str, float]:
-        out: dict[str, float] = {}
-        for n, g in by_inst.items():
-            s = insts[n].slave
-            if g["Real"]:
-                for (vr, q), x in zip(g["Real"], s.getReal([vr for vr, _ in g["Real"]])):
-                    out[q] = x
-            if g["Integer"]:
-                for (vr, q), x in zip(g["Integer"], s.getInteger([vr for vr, _ in g["Integer"]])):
-                    out[q] = float(x)
-            if g["Boolean"]:
-                for (vr, q), x in zip(g["Boolean"], s.getBoolean([vr for vr, _ in g["Boolean"]])):
-                    out[q] = float(bool(x))
-        return out
+    # one getReal per FMU per step serves both the couplings and the recording
+    reals: dict[str, list[int]] = {n: [] for n in names}
+    for si, sv, di, dv in links:
+        if sv.vr not in reals[si.name]:
+            reals[si.name].append(sv.vr)
+    for n, g in by_inst.items():
+        for vr, _ in g["Real"]:
+            if vr not in reals[n]:
+                reals[n].append(vr)
+    pos = {n: {vr: i for i, vr in enumerate(vrs)} for n, vrs in reals.items()}
+    cache: dict[str, list[float]] = {n: [] for n in names}
 
-    def out_value(inst: _Instance, v: _Var) -> float:
-        return inst.slave.getReal([v.vr])[0]
+    def fetch(n: str) -> None:
+        cache[n] = insts[n].slave.getReal(reals[n]) if reals[n] else []
+
+    # the connected inputs of each FMU, set with one setReal: (dst vrs, [(src name, index in its cache)])
+    feeds: dict[str, tuple[list[int], list[tuple[str, int]]]] = {n: ([], []) for n in names}
+    for si, sv, di, dv in links:
+        feeds[di.name][0].append(dv.vr)
+        feeds[di.name][1].append((si.name, pos[si.name][sv.vr]))
+
+    def inputs_now(n: str) -> list[float]:
+        return [cache[src][i] for src, i in feeds[n][1]]
+
+    def record_row() -> list[float]:
+        row: list[float] = []
+        for n, g in by_inst.items():
+            c, p_ = cache[n], pos[n]
+            row += [c[p_[vr]] for vr, _ in g["Real"]]
+            s_ = insts[n].slave
+            if g["Integer"]:
+                row += [float(x) for x in s_.getInteger([vr for vr, _ in g["Integer"]])]
+            if g["Boolean"]:
+                row += [float(bool(x)) for x in s_.getBoolean([vr for vr, _ in g["Boolean"]])]
+        return row
+
+    keys = [q for n, g in by_inst.items() for kind in ("Real", "Integer", "Boolean") for _, q in g[kind]]
 
     t0, h, N = sc.start, sc.step, sc.n_steps
     from fmpy.fmi1 import FMICallException
@@ -326,7 +346,7 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
                 inst.set(v, val)
             for si, sv, di, dv in links:
                 if di is inst and si.instantiated and si.name in init_order[:init_order.index(n)]:
-                    inst.set(dv, out_value(si, sv))
+                    inst.set(dv, si.slave.getReal([sv.vr])[0])
             inst.slave.exitInitializationMode()
         except FMICallException as e:
             raise ScenarioError(f"{w}: FMU instance {n!r} refused initialisation "
@@ -334,50 +354,54 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
                                 f"{inst.log_text() or 'no message'}") from None
 
     # initial coupling values
-    for si, sv, di, dv in links:
-        di.set(dv, out_value(si, sv))
-    prev = {id(dv): out_value(si, sv) for si, sv, di, dv in links}
+    for n in names:
+        fetch(n)
+    for n in names:
+        if feeds[n][0]:
+            insts[n].slave.setReal(feeds[n][0], inputs_now(n))
+    prev = {n: inputs_now(n) for n in names}
 
-    first = sample()
-    keys = list(first)
     data = np.full((N + 1, len(keys)), np.nan)
-    data[0] = [first[k] for k in keys]
+    data[0] = record_row()
     status, message, failed_at, done = "ok", "", None, 0
-    incoming = {n: [(si, sv, dv) for si, sv, di, dv in links if di.name == n] for n in names}
     every = max(1, N // 100)
     cur = order[0]
     for k in range(N):
         t = t0 + k * h
         try:
             if sc.algorithm == "jacobi":
-                now = {id(dv): out_value(si, sv) for si, sv, di, dv in links}
-                for si, sv, di, dv in links:
-                    u = now[id(dv)]
-                    if sc.extrapolate and k > 0:
-                        u = u + 0.5 * (u - prev[id(dv)])
-                    di.set(dv, u)
-                prev = now
+                for n in names:
+                    if feeds[n][0]:
+                        u = inputs_now(n)
+                        if sc.extrapolate and k > 0:
+                            u_new = [a + 0.5 * (a - b) for a, b in zip(u, prev[n])]
+                            prev[n] = u
+                            u = u_new
+                        insts[n].slave.setReal(feeds[n][0], u)
                 for n in names:
                     cur = n
                     insts[n].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                for n in names:
+                    fetch(n)
             else:
                 for n in order:
                     cur = n
-                    for si, sv, dv in incoming[n]:
-                        u = out_value(si, sv)
+                    if feeds[n][0]:
+                        u = inputs_now(n)
                         if sc.extrapolate:
-                            u = 0.5 * (u + prev[id(dv)])
-                            prev[id(dv)] = out_value(si, sv)
-                        insts[n].set(dv, u)
+                            u_mid = [0.5 * (a + b) for a, b in zip(u, prev[n])]
+                            prev[n] = u
+                            u = u_mid
+                        insts[n].slave.setReal(feeds[n][0], u)
                     insts[n].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                    fetch(n)
         except FMICallException as e:
             st = FMU_STATUS[e.status] if isinstance(e.status, int) and 0 <= e.status < 6 else str(e.status)
             status, failed_at = "failed", t
             message = (f"FMU instance {cur!r} returned {st} in the step from t = {t:.6g} s to {t + h:.6g} s: "
                        f"{insts[cur].log_text() or 'no message'}; results are kept up to t = {t:.6g} s")
             break
-        s = sample()
-        data[k + 1] = [s[q] for q in keys]
+        data[k + 1] = record_row()
         done = k + 1
         if progress and (done % every == 0 or done == N):
             progress(done, N)

@@ -47,7 +47,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 from .. import __version__
 from ..errors import RailFmuError
-from ..integrate import RK4, Scipy
+from ..integrate import RK4, ModelRhs, Scipy
 from .spec import SOLVERS, VarSpec, build_specs, resolve_parameter_set
 
 #: Relative tolerance on the communication point [-]: |t - t_FMU| <= TIME_TOL*max(1 s, |t|) is accepted,
@@ -549,7 +549,7 @@ class ModelSlave(Fmi2Slave):
         if self._nx:
             model = self.model
             try:
-                x1 = self._integrator.advance(lambda tt, xx: model.rhs(tt, xx, u), t, self._x, t1)
+                x1 = self._integrator.advance(ModelRhs(model, u=u), t, self._x, t1)
                 model.check_state(t1, x1)
             except RailFmuError as e:
                 return self._refuse(f"step from t = {t:g} s to {t1:g} s refused, the FMU stays at t = {t:g} s: "

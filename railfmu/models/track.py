@@ -166,6 +166,9 @@ class TrackCurvature(Model):
         FileParameter("layout_file", "CSV layout (s [m], curvature [1/m], cant [rad]); empty: use the parameters"),
     )
     default_parameter_set = "track_layout"
+    #: Internal step [s]: ds/dt = V with V held over a communication step is integrated exactly by RK4 at
+    #: any step, so one step per communication step (up to 1 s) loses nothing.
+    DEFAULT_STEP: ClassVar[float] = 1.0
 
     def __init__(self, params: ParameterSet | str | None = None, *, layout_file: str = "", **options: str):
         if params is None:
