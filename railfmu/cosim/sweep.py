@@ -88,6 +88,24 @@ def finished(job: Job) -> dict | None:
     return s
 
 
+#: Modules the local workers import before their first run (numba, scipy and fmpy cost about a second).
+WORKER_PRELOAD = ("numpy", "scipy.integrate", "scipy.linalg", "fmpy", "fmpy.fmi2", "numba",
+                  "railfmu.cosim.master", "railfmu.cosim.results", "railfmu.cosim.sweep")
+
+
+def _pool_context():
+    """Workers forked from a server that has the heavy modules imported already (Linux, macOS); elsewhere spawn.
+
+    Forking the sweep's own process is avoided: it may hold threads (the progress bar) and loaded FMUs.
+    """
+    import multiprocessing as mp
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(list(WORKER_PRELOAD))
+        return ctx
+    return mp.get_context("spawn")
+
+
 def run_sweep(sc: Scenario, out_dir: Path, *, workers: int = 1, scheduler: str | None = None,
               resume: bool = False, reduced: bool = False, fmu_dir: Path | None = None,
               progress: bool = True, stop_after: int | None = None,
@@ -157,8 +175,7 @@ def run_sweep(sc: Scenario, out_dir: Path, *, workers: int = 1, scheduler: str |
             for j in todo:
                 got(run_job(j))
         else:
-            import multiprocessing as mp
-            with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as ex:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as ex:
                 futs = [ex.submit(run_job, j) for j in todo]
                 for fut in as_completed(futs):
                     got(fut.result())

@@ -198,6 +198,8 @@ class ModelSlave(Fmi2Slave):
         self._active_explicit: set[str] = set()
         self._nx = len(self.model.STATES)
         self._u = [float(s.start) for s in self.specs if s.kind == "input"]
+        self._input_specs = [s for s in self.specs if s.kind == "input"]
+        self._output_specs = [s for s in self.specs if s.kind == "output"]
         self._x = np.zeros(self._nx)
         self._y = [math.nan] * len(self.model.OUTPUTS)
         self._t0 = 0.0
@@ -381,8 +383,7 @@ class ModelSlave(Fmi2Slave):
         return Scipy(SOLVERS[k], rtol=rtol, atol=atol, max_step=h)
 
     def _compute_outputs(self, t: float, x: np.ndarray, u: list[float]) -> list[float]:
-        y = self.model.outputs(t, x, np.asarray(u, dtype=float))
-        return [float(v) for v in y]
+        return np.asarray(self.model.outputs(t, x, np.asarray(u, dtype=float)), dtype=float).tolist()
 
     # ------------------------------------------------------------------ getters
     def _preview(self) -> None:
@@ -529,8 +530,8 @@ class ModelSlave(Fmi2Slave):
             return self._refuse(f"doStep at currentCommunicationPoint = {t!r} s refused: the FMU is at "
                                 f"t = {self._t!r} s; step from the FMU's current time (or restore a saved "
                                 "FMU state first)")
-        for s in self.specs:
-            if s.kind == "input" and not math.isfinite(self._u[s.index]):
+        for s in self._input_specs:
+            if not math.isfinite(self._u[s.index]):
                 return self._refuse(f"input {s.name} = {self._u[s.index]!r} {s.unit} at t = {t:g} s is not "
                                     "finite; step refused")
         if self._tunable_dirty:
@@ -555,7 +556,8 @@ class ModelSlave(Fmi2Slave):
                 return self._refuse(f"step from t = {t:g} s to {t1:g} s refused, the FMU stays at t = {t:g} s: "
                                     f"{e}")
         y = self._compute_outputs(t1, x1, self._u)
-        bad = [s.name for s in self.specs if s.kind == "output" and not math.isfinite(y[s.index])]
+        bad = [] if all(map(math.isfinite, y)) else \
+            [s.name for s in self._output_specs if not math.isfinite(y[s.index])]
         if bad:
             return self._refuse(f"step from t = {t:g} s to {t1:g} s refused: outputs {', '.join(bad)} are not "
                                 f"finite; the FMU stays at t = {t:g} s")
