@@ -16,10 +16,19 @@ from .cheng2012 import cheng2012
 from .earthquake import earthquake_default
 from .track_layout import track_layout_default
 
+def anyakwo2012_rig_physical() -> ParameterSet:
+    """The 1/5 rig with the "physical rig" scaling: real steel and gravity, Hertz and Kalker recomputed
+    at the rig's load and radii (:func:`railfmu.models.scaling_rig.scale_rig`)."""
+    from ..models.scaling_rig import scale_rig
+    from .anyakwo2012 import SIGMA_RIG
+    return scale_rig(anyakwo2012_full(), SIGMA_RIG, "physical", name="anyakwo2012_rig_physical")
+
+
 _REGISTRY: dict[str, Callable[[], ParameterSet]] = {
     "cheng2012": cheng2012,
     "anyakwo2012_full": anyakwo2012_full,
     "anyakwo2012_rig": anyakwo2012_rig,
+    "anyakwo2012_rig_physical": anyakwo2012_rig_physical,
     "track_layout": track_layout_default,
     "earthquake": earthquake_default,
 }
@@ -47,4 +56,5 @@ def get_parameter_set(name: str) -> ParameterSet:
 
 
 __all__ = ["Field", "ParameterSet", "Range", "available", "get_parameter_set",
-           "cheng2012", "anyakwo2012_full", "anyakwo2012_rig"]
+           "cheng2012", "anyakwo2012_full", "anyakwo2012_rig",
+           "anyakwo2012_rig_physical"]

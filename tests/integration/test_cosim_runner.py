@@ -215,3 +215,20 @@ def test_plot_redraws_and_draws_sweeps_as_panels(fmus, tmp_path, capsys):
     assert panel.stat().st_size > 10_000 and (tmp_path / "a" / "sweep_QP_L1_rms.png").exists()
     assert main(["plot", str(tmp_path / "missing")]) == 2
     assert "results directory" in capsys.readouterr().err
+
+
+def test_roller_rig_fmu_selects_the_physical_scaling(fmus):
+    """parameter_set 2 is the 1/5 rig with real steel and gravity: its creep forces are far larger than
+    under ideal similarity (about 8.5x, docs/validation.md), so the same start gives a different motion."""
+    res = {}
+    for ps in (1, 2):
+        raw = short("rig_scale_critical", stop=0.5)
+        raw.pop("sweep")
+        raw["fmus"]["rig"]["parameters"]["parameter_set"] = ps
+        raw["record"]["signals"] = ["rig.y1", "rig.Fy_L1"]
+        raw["metrics"] = {}
+        r = run_scenario(parse_scenario(raw))
+        assert r.status == "ok", r.message
+        res[ps] = r
+    ratio = np.max(np.abs(res[2]["rig.Fy_L1"])) / np.max(np.abs(res[1]["rig.Fy_L1"]))
+    assert ratio > 2.0, ratio
