@@ -68,4 +68,7 @@ def cmd_critical_speed(args: argparse.Namespace) -> int:
     table = [(r["case"], r["definition"], f(r["V_cr_m_s"]), f(r["V_cr_km_h"], 1), f(r["frequency_Hz"]),
               f(r.get("paper_m_s"), 1)) for r in rows]
     print(_table(table, ("case", "definition", "V_cr [m/s]", "V_cr [km/h]", "f [Hz]", "paper [m/s]")))
+    if args.model == "roller_rig" and "nonlinear" not in defs:
+        print("\nThe paper's speeds are nonlinear ones (hunting from the +-5.5 mm start); "
+              "'railfmu critical-speed --definition both' adds them (a few minutes).")
     return 0

@@ -9,7 +9,7 @@ from railfmu.cli import main
 def test_roller_rig_linear_table_scales_by_five(capsys):
     assert main(["critical-speed"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].split()[:2] == ["case", "definition"] and len(out) == 2 + 5
+    assert out[0].split()[:2] == ["case", "definition"] and out[7] == "" and "--definition both" in out[8]
     assert main(["critical-speed", "--json"]) == 0
     rows = {r["case"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
     full, ideal = rows["full scale, on track"], rows["1/5 ideal, on track"]
