@@ -75,7 +75,7 @@ class Layout:
     def at(self, s: float) -> tuple[float, float]:
         """Curvature [1/m] and cant [rad] at arc position ``s`` [m]."""
         ss = self.s
-        if s <= ss[0]:
+        if s < ss[0]:
             return self.k[0], self.c[0]
         if s >= ss[-1]:
             return self.k[-1], self.c[-1]

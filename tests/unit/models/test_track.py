@@ -101,3 +101,12 @@ def test_missing_file_and_bad_parameters():
         TrackCurvature(direction="up")
     with pytest.raises(ModelError, match="non-finite"):
         Layout([0.0, math.nan], [0, 0], [0, 0])
+
+
+def test_a_curve_that_starts_at_s0_holds_from_s0_and_a_zero_length_exit_is_a_step():
+    from railfmu.models.track import Layout
+    from railfmu.parameters.track_layout import track_layout_default
+    ps = track_layout_default().with_overrides(L_tan=0.0, L_tr1=0.0, L_circ=1000.0, L_tr2=0.0, R=6250.0)
+    lay = Layout.from_parameters(ps, "right")
+    assert [lay.at(s)[0] for s in (0.0, 500.0, 999.999)] == [1 / 6250.0] * 3
+    assert lay.at(1000.0)[0] == 0.0 and lay.at(2000.0)[0] == 0.0
