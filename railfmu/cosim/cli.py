@@ -66,6 +66,13 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         for r in doc["results"]:
             if r["status"] != "ok":
                 print(f"  {r['run_id']} {r['point']}: {r['message']}")
+        from .report import _axis_display, _fmt
+        unit, fac = _axis_display(sc.sweep[0])
+        for c in doc["threshold_crossings"]:
+            if c["crossing"] is not None:
+                other = ", ".join(f"{a.name} = {_fmt(a, c['others'][a.name])}" for a in sc.sweep[1:])
+                print(f"  {c['metric']} rises above {c['threshold']:g} at {c['axis']} = "
+                      f"{c['crossing'] * fac:.4g} {unit}".rstrip() + (f" for {other}" if other else ""))
         print(f"results: {out}/ (sweep.csv, sweep.json, {', '.join(Path(f).name for f in doc['figures'])})")
     return 0
 

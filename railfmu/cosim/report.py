@@ -49,12 +49,46 @@ def write_sweep(sc: Scenario, summaries: list[dict], out: Path) -> dict:
                         + [s["metrics"].get(m) for m in mnames])
     figs = [str(plot_sweep(sc, summaries, m, out / f"sweep_{m}.png")) for m in mnames] if axes else []
     doc = {"scenario": sc.name, "runs": len(summaries),
+           "threshold_crossings": threshold_crossings(sc, summaries),
            "failed": [s["run_id"] for s in summaries if s["status"] != "ok"],
            "axes": {a.name: list(a.values) for a in sc.sweep}, "figures": figs,
            "results": [{"run_id": s["run_id"], "point": s["point"], "status": s["status"],
                         "message": s["message"], "metrics": s["metrics"]} for s in summaries]}
     write_json(doc, out / "sweep.json")
     return doc
+
+
+def threshold_crossings(sc: Scenario, summaries: list[dict]) -> list[dict]:
+    """Where each thresholded metric first rises above its threshold along the first sweep axis.
+
+    One entry per metric and combination of the other axes: the first-axis value (SI) interpolated
+    linearly between the last point below and the first above, e.g. a critical speed from a
+    hunting-amplitude sweep; None if the metric never crosses. The grid spacing bounds its accuracy.
+    """
+    if not sc.sweep:
+        return []
+    x_name, others = sc.sweep[0].name, [a.name for a in sc.sweep[1:]]
+    out = []
+    for m in sc.metrics:
+        if m.threshold is None:
+            continue
+        groups: dict[tuple, list[tuple[float, float]]] = {}
+        for s in summaries:
+            v = s["metrics"].get(m.name)
+            if v is not None and s.get("status", "ok") == "ok":
+                groups.setdefault(tuple(s["point"][o] for o in others), []).append((s["point"][x_name], v))
+        for key, pts in groups.items():
+            pts.sort()
+            cross = None
+            for (x0, v0), (x1, v1) in zip(pts, pts[1:]):
+                if v0 <= m.threshold < v1:
+                    cross = x0 + (m.threshold - v0) * (x1 - x0) / (v1 - v0)
+                    break
+            if cross is None and pts and pts[0][1] > m.threshold:
+                cross = pts[0][0]      # above already at the first point: an upper bound
+            out.append({"metric": m.name, "threshold": m.threshold, "axis": x_name,
+                        "others": dict(zip(others, key)), "crossing": cross})
+    return out
 
 
 def plot_sweep(sc: Scenario, summaries: list[dict], metric: str, path: Path | None, ax=None) -> Path | None:

@@ -232,3 +232,26 @@ def test_roller_rig_fmu_selects_the_physical_scaling(fmus):
         res[ps] = r
     ratio = np.max(np.abs(res[2]["rig.Fy_L1"])) / np.max(np.abs(res[1]["rig.Fy_L1"]))
     assert ratio > 2.0, ratio
+
+
+def test_input_extrapolation_cuts_the_coupling_error(fmus):
+    """TrackCurvature -> Bogie12 through a transition: held inputs are first order in the communication
+    step, the mid-step estimate (extrapolate = true) about second order (fmi_notes: co-simulation practice)."""
+    def run(step, algorithm, extrapolate):
+        raw = short("curve_entry", stop=3.0)
+        raw["scenario"].update(step=step, algorithm=algorithm, extrapolate=extrapolate)
+        raw["fmus"]["track"]["parameters"].update(L_tan=20.0, L_tr1=150.0)
+        raw["record"]["signals"] = ["bogie.y1", "track.curvature"]
+        raw["metrics"] = {}
+        r = run_scenario(parse_scenario(raw))
+        assert r.status == "ok", r.message
+        return r
+    ref = run(0.001, "gauss-seidel", False)
+    coarse = 0.02
+    idx = np.arange(0, len(ref.t), int(round(coarse / 0.001)))
+    for alg in ("gauss-seidel", "jacobi"):
+        err = {}
+        for ex in (False, True):
+            r = run(coarse, alg, ex)
+            err[ex] = np.max(np.abs(r["bogie.y1"] - ref["bogie.y1"][idx]))
+        assert err[True] < 0.3 * err[False], (alg, err)

@@ -1,0 +1,34 @@
+"""Sweep post-processing without FMUs: threshold crossings along the first axis."""
+import pytest
+
+from railfmu.cosim.report import threshold_crossings
+from railfmu.cosim.scenario import parse_scenario
+
+RAW = {
+    "scenario": {"name": "t", "stop": 1.0, "step": 0.01},
+    "fmus": {"rig": {"fmu": "RollerRig"}},
+    "metrics": {"amp": {"signal": "rig.y1", "kind": "maxabs", "threshold": 1e-4},
+                "free": {"signal": "rig.y1", "kind": "rms"}},
+    "sweep": {"axis": [{"name": "V", "targets": ["rig.V"], "values": [40, 50, 60], "unit": "m/s"},
+                       {"name": "K_px", "targets": ["rig.K_px"], "values": [1.0, 2.0]}]},
+}
+
+
+def s(V, k, amp, status="ok"):
+    return {"point": {"V": V, "K_px": k}, "metrics": {"amp": amp, "free": 0.0}, "status": status}
+
+
+def test_crossing_is_interpolated_per_group_and_none_when_never_crossed():
+    sc = parse_scenario(RAW)
+    sums = [s(40, 1.0, 0.0), s(50, 1.0, 0.5e-4), s(60, 1.0, 2.5e-4),      # crosses between 50 and 60
+            s(40, 2.0, 0.0), s(50, 2.0, 0.0), s(60, 2.0, 0.9e-4)]          # never
+    c = threshold_crossings(sc, sums)
+    assert [x["metric"] for x in c] == ["amp", "amp"]                      # "free" has no threshold
+    assert c[0]["others"] == {"K_px": 1.0} and c[0]["crossing"] == pytest.approx(50 + 10 * 0.5 / 2.0)
+    assert c[1]["others"] == {"K_px": 2.0} and c[1]["crossing"] is None
+
+
+def test_failed_runs_are_left_out_and_above_at_the_first_point_is_reported_there():
+    sc = parse_scenario(RAW)
+    sums = [s(40, 1.0, 3e-4), s(50, 1.0, 0.0, status="failed"), s(60, 1.0, 5e-4)]
+    assert threshold_crossings(sc, sums)[0]["crossing"] == 40
