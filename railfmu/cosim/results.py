@@ -110,7 +110,7 @@ def summary(sc: Scenario, r: RunResult, point: dict | None = None) -> dict:
         "status": r.status, "message": r.message, "failed_at": r.failed_at,
         "t_end_reached": float(r.t[-1]) if len(r.t) else None,
         "settings": r.settings, "point": point or {}, "metrics": metrics(sc, r),
-        "metric_units": {m.name: r.units.get(m.signal, "1") for m in sc.metrics},
+        "metric_units": {m.name: "s" if m.kind == "time_above" else r.units.get(m.signal, "1") for m in sc.metrics},
         "parameters": {f.instance: dict(f.parameters) for f in sc.fmus}, "inputs": dict(sc.inputs),
         "versions": versions(),
     })
