@@ -17,8 +17,7 @@ def _progress_bar(total_label: str):
         if bar["b"] is None:
             bar["b"] = tqdm(total=total, desc=total_label, unit="step", file=sys.stderr, leave=False,
                             mininterval=1.0)
-        bar["b"].n = done
-        bar["b"].refresh()
+        bar["b"].update(done - bar["b"].n)
         if done >= total:
             bar["b"].close()
     return cb
@@ -74,6 +73,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 print(f"  {c['metric']} rises above {c['threshold']:g} at {c['axis']} = "
                       f"{c['crossing'] * fac:.4g} {unit}".rstrip() + (f" for {other}" if other else ""))
         print(f"results: {out}/ (sweep.csv, sweep.json, {', '.join(Path(f).name for f in doc['figures'])})")
+    if doc["failed"]:
+        print(f"railfmu: error: {len(doc['failed'])} of {doc['runs']} runs failed (their messages are in "
+              f"sweep.json); the others are complete", file=sys.stderr)
+        return 3
     return 0
 
 

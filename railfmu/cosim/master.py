@@ -84,13 +84,20 @@ class _Instance:
             raise ScenarioError(f"FMU instance {name!r}: cannot read {path}: {e}") from None
         if self.md.coSimulation is None:
             raise ScenarioError(f"FMU instance {name!r}: {path} is not a co-simulation FMU")
-        self.unzip = extract(str(path), unzipdir=str(workdir / name))
+        try:
+            self.unzip = extract(str(path), unzipdir=str(workdir / name))
+        except Exception as e:  # fmpy raises plain exceptions for broken archives
+            raise ScenarioError(f"FMU instance {name!r}: cannot unpack {path}: {e}") from None
         self.vars: dict[str, _Var] = {}
         for v in self.md.modelVariables:
             unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
             self.vars[v.name] = _Var(v.name, v.valueReference, v.type, v.causality, v.variability, unit, v.start)
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        try:
+            self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
+                                   modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        except Exception as e:  # fmpy raises plain exceptions when the binary is missing or does not load
+            raise ScenarioError(f"FMU instance {name!r}: cannot load the binary of {path}: {e}; is it built "
+                                f"for this platform?") from None
         self.messages: list[tuple[str, str]] = []
         self._callbacks = None
         self.instantiated = False
@@ -98,7 +105,11 @@ class _Instance:
     def var(self, name: str, where: str, causality: tuple[str, ...] | None = None) -> _Var:
         v = self.vars.get(name)
         pool = [k for k, x in self.vars.items() if causality is None or x.causality in causality]
-        if v is None or (causality is not None and v.causality not in causality):
+        if v is not None and causality is not None and v.causality not in causality:
+            raise ScenarioError(f"{where}: {name!r} of FMU instance {self.name!r} ({self.path.name}) is "
+                                f"{'an' if v.causality[0] in 'aeiou' else 'a'} {v.causality}, not "
+                                f"{' or '.join(causality)}")
+        if v is None:
             near = nearest(name, pool)
             kind = "/".join(causality) if causality else "variable"
             raise ScenarioError(f"{where}: FMU instance {self.name!r} ({self.path.name}) has no {kind} {name!r}"
@@ -125,8 +136,38 @@ class _Instance:
         except Exception:  # the proxy only formats printf-style messages; plain ones still arrive
             pass
         self._callbacks = cb
-        self.slave.instantiate(callbacks=cb, loggingOn=True)
+        try:
+            self.slave.instantiate(callbacks=cb, loggingOn=True)
+        except Exception as e:  # fmpy raises a plain exception when fmi2Instantiate returns NULL
+            raise ScenarioError(f"FMU instance {self.name!r} ({self.path.name}) could not be instantiated: {e}"
+                                + (f"; the FMU said: {self.log_text()}" if self.messages else "")) from None
         self.instantiated = True
+
+    def check_value(self, v: _Var, value: Any, where: str) -> Any:
+        """``value`` converted to the FMI type of ``v``; a :class:`ScenarioError` if it does not fit."""
+        bad = None
+        if v.type == "Real":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                bad = "a number"
+            else:
+                return float(value)
+        elif v.type in ("Integer", "Enumeration"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or float(value) != int(value):
+                bad = "a whole number"
+            else:
+                return int(value)
+        elif v.type == "Boolean":
+            if not isinstance(value, bool):
+                bad = "true or false"
+            else:
+                return value
+        else:
+            if not isinstance(value, str):
+                bad = "a string"
+            else:
+                return value
+        raise ScenarioError(f"{where}: {v.name} = {value!r} does not fit the {v.type} variable of FMU instance "
+                            f"{self.name!r} ({self.path.name}); give {bad}")
 
     def set(self, v: _Var, value: Any) -> None:
         if v.type == "Real":
@@ -244,26 +285,32 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
     const_inputs: dict[str, dict[_Var, float]] = {n: {} for n in insts}
     for f in sc.fmus:
         for k, v in f.parameters.items():
-            params[f.instance][insts[f.instance].var(k, f"{w}: fmus.{f.instance}.parameters",
-                                                     ("parameter",))] = v
+            where = f"{w}: fmus.{f.instance}.parameters"
+            var = insts[f.instance].var(k, where, ("parameter",))
+            params[f.instance][var] = insts[f.instance].check_value(var, v, where)
+    connected = {c.dst for c in sc.connections}
     for q, v in list(sc.inputs.items()) + list(overrides.items()):
         inst, name = q.split(".", 1)
         if inst not in insts:
             raise ScenarioError(f"{w}: unknown FMU instance {inst!r} in {q!r}; instances: {', '.join(insts)}")
+        if q in connected:
+            raise ScenarioError(f"{w}: {q} is connected to an output, so a value given for it would be "
+                                f"overwritten at every step; set or sweep the source of the connection instead")
         var = insts[inst].var(name, f"{w}: {q}", ("input", "parameter"))
+        value = insts[inst].check_value(var, v, f"{w}: {q}")
         if var.causality == "input":
-            const_inputs[inst][var] = float(v)
+            const_inputs[inst][var] = value
         else:
-            params[inst][var] = v
+            params[inst][var] = value
     links: list[tuple[_Instance, _Var, _Instance, _Var]] = []
     for c in sc.connections:
         si, sn = c.src.split(".", 1)
         di, dn = c.dst.split(".", 1)
         sv = insts[si].var(sn, f"{w}: connection from", ("output",))
         dv = insts[di].var(dn, f"{w}: connection to", ("input",))
-        su, du = canonical(sv.unit or "1"), canonical(dv.unit or "1")
+        su, du = _unit(sv.unit), _unit(dv.unit)
         if su != du:
-            how = "the same dimension but a different scale" if same_dimension(su, du) else "different dimensions"
+            how = "the same dimension but a different scale" if _same_dimension(su, du) else "different dimensions"
             raise ScenarioError(f"{w}: connection {c.src} [{su}] -> {c.dst} [{du}]: the units differ ({how}); "
                                 f"connect variables of the same unit")
         if sv.type != "Real" or dv.type != "Real":
@@ -285,6 +332,25 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
         for q in sc.signals:
             inst, name = q.split(".", 1)
             rec.append((insts[inst], insts[inst].var(name, f"{w}: record.signals"), q))
+    # a metric or the headline needs its signal recorded: check it exists and record it if not asked for
+    recorded = {q for _, _, q in rec}
+    for m in sc.metrics:
+        inst, name = m.signal.split(".", 1)
+        v = insts[inst].var(name, f"{w}: metrics.{m.name}.signal")
+        if m.signal not in recorded:
+            rec.append((insts[inst], v, m.signal))
+            recorded.add(m.signal)
+    if sc.headline:
+        inst, name = sc.headline.split(".", 1) if "." in sc.headline else ("", sc.headline)
+        if inst not in insts:
+            raise ScenarioError(f"{w}: scenario.headline = {sc.headline!r} must be 'instance.variable' of one of "
+                                f"the instances {', '.join(insts)}")
+        v = insts[inst].var(name, f"{w}: scenario.headline")
+        if sc.headline not in recorded:
+            rec.append((insts[inst], v, sc.headline))
+    for inst, v, q in rec:
+        if v.type not in ("Real", "Integer", "Enumeration", "Boolean"):
+            raise ScenarioError(f"{w}: {q} is a {v.type} variable; only numbers can be recorded")
     by_inst: dict[str, dict[str, list]] = {}
     for inst, v, q in rec:
         g = by_inst.setdefault(inst.name, {"Real": [], "Integer": [], "Boolean": []})
@@ -406,12 +472,27 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
         if progress and (done % every == 0 or done == N):
             progress(done, N)
     tt = t0 + h * np.arange(done + 1)
-    units = {q: canonical(v.unit or "1") for inst, v, q in rec}
+    units = {q: _unit(v.unit) for inst, v, q in rec}
     return RunResult(sc.name, tt, {q: data[:done + 1, i] for i, q in enumerate(keys)}, units, status, message,
                      failed_at, {"algorithm": sc.algorithm, "step": h, "start": t0, "stop": sc.stop,
                                  "extrapolate": sc.extrapolate, "order": order,
                                  "fmus": {n: str(i.path) for n, i in insts.items()},
                                  "overrides": {k: v for k, v in overrides.items()}})
+
+
+def _unit(u: str | None) -> str:
+    """The canonical spelling of a railfmu unit; an FMU's own unit that railfmu does not know, as written."""
+    try:
+        return canonical(u or "1")
+    except ValueError:
+        return u or "1"
+
+
+def _same_dimension(u1: str, u2: str) -> bool:
+    try:
+        return same_dimension(u1, u2)
+    except ValueError:
+        return False
 
 
 def _acyclic(names: list[str], sc: Scenario) -> bool:

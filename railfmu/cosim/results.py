@@ -54,9 +54,10 @@ def metric_value(m: Metric, r: RunResult) -> float | None:
     if k == "final":
         return float(x[-1])
     if k == "time_above":
+        # the intervals whose left sample is above the threshold (the signal is held over a step)
         thr = 0.5 if m.threshold is None else m.threshold
-        dt = float(r.t[1] - r.t[0]) if len(r.t) > 1 else 0.0
-        return float(np.count_nonzero(x > thr) * dt)
+        t = r.t[sel]
+        return float(np.sum(np.diff(t)[x[:-1] > thr])) if len(t) > 1 else 0.0
     raise ValueError(k)  # unreachable: kinds are validated when the scenario is read
 
 
@@ -106,7 +107,7 @@ def _clean(x: Any) -> Any:
 
 def summary(sc: Scenario, r: RunResult, point: dict | None = None) -> dict:
     return _clean({
-        "scenario": sc.name, "file": str(sc.path) if sc.path else None, "description": sc.description,
+        "scenario": sc.name, "file": str(sc.path.resolve()) if sc.path else None, "description": sc.description,
         "status": r.status, "message": r.message, "failed_at": r.failed_at,
         "t_end_reached": float(r.t[-1]) if len(r.t) else None,
         "settings": r.settings, "point": point or {}, "metrics": metrics(sc, r),

@@ -18,6 +18,7 @@ import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from ..errors import ScenarioError
 from .master import locate_fmu
 from .scenario import Scenario
 
@@ -31,6 +32,11 @@ NS = {
 
 def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
+
+
+def _variable_types(fmu: Path) -> dict[str, str]:
+    from fmpy import read_model_description
+    return {v.name: v.type for v in read_model_description(str(fmu), validate=False).modelVariables}
 
 
 def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None) -> Path:
@@ -61,6 +67,10 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None) -> Path
                 ET.SubElement(c, _q("ssc", "Real"))
         values = dict(f.parameters)
         values.update({q.split(".", 1)[1]: v for q, v in sc.inputs.items() if q.split(".", 1)[0] == f.instance})
+        types = _variable_types(src)
+        for k in values:
+            if k not in types:
+                raise ScenarioError(f"{sc.where()}: FMU instance {f.instance!r} ({src.name}) has no variable {k!r}")
         if values:
             pbs = ET.SubElement(comp, _q("ssd", "ParameterBindings"))
             pb = ET.SubElement(pbs, _q("ssd", "ParameterBinding"))
@@ -68,13 +78,15 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None) -> Path
             ps = ET.SubElement(pv, _q("ssv", "ParameterSet"), {"version": "1.0", "name": f"{f.instance}_values"})
             params = ET.SubElement(ps, _q("ssv", "Parameters"))
             for k, v in values.items():
+                # the element type is the FMU variable's, not the one the TOML value happened to be written in
                 p = ET.SubElement(params, _q("ssv", "Parameter"), {"name": k})
-                if isinstance(v, bool):
+                t = types[k]
+                if t == "Boolean":
                     ET.SubElement(p, _q("ssv", "Boolean"), {"value": "true" if v else "false"})
-                elif isinstance(v, int):
-                    ET.SubElement(p, _q("ssv", "Integer"), {"value": str(v)})
-                elif isinstance(v, float):
-                    ET.SubElement(p, _q("ssv", "Real"), {"value": repr(v)})
+                elif t in ("Integer", "Enumeration"):
+                    ET.SubElement(p, _q("ssv", "Integer"), {"value": str(int(v))})
+                elif t == "Real":
+                    ET.SubElement(p, _q("ssv", "Real"), {"value": repr(float(v))})
                 else:
                     ET.SubElement(p, _q("ssv", "String"), {"value": str(v)})
     conns = ET.SubElement(system, _q("ssd", "Connections"))

@@ -45,8 +45,23 @@ def jobs_for(sc: Scenario, out_dir: Path, reduced: bool = False, fmu_dir: Path |
     pts = sc.grid(reduced)
     width = max(4, len(str(len(pts))))
     return [Job(f"run_{i:0{width}d}", p, point_overrides(sc, p), dict(sc.raw),
-                str(sc.path) if sc.path else None, str(out_dir), str(fmu_dir) if fmu_dir else None)
+                str(sc.path.resolve()) if sc.path else None, str(out_dir), str(fmu_dir) if fmu_dir else None)
             for i, p in enumerate(pts)]
+
+
+def fingerprint(job: Job) -> str:
+    """SHA-256 of what a run depends on besides its grid point: the scenario's data and the FMU files."""
+    import hashlib
+    from .master import locate_fmu
+    h = hashlib.sha256(json.dumps(job.raw, sort_keys=True, default=str).encode())
+    for spec in sorted(job.raw.get("fmus", {}).values(), key=lambda f: str(f.get("fmu"))):
+        ref = str(spec.get("fmu"))
+        p = locate_fmu(ref, Path(job.fmu_dir) if job.fmu_dir else None, build_missing=False) \
+            if ref in ("Bogie12", "RollerRig", "TrackCurvature", "Earthquake") else \
+            (Path(job.path).parent / ref if job.path and not Path(ref).is_absolute() else Path(ref))
+        if p.exists():
+            h.update(hashlib.sha256(p.read_bytes()).digest())
+    return h.hexdigest()
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -69,6 +84,7 @@ def run_job(job: Job) -> dict:
     os.replace(csv_part, runs / f"{job.run_id}.csv")
     s = summary(sc, r, job.point)
     s["run_id"] = job.run_id
+    s["fingerprint"] = fingerprint(job)
     _atomic_write(runs / f"{job.run_id}.json", json.dumps(s, indent=2) + "\n")
     return s
 
@@ -85,6 +101,9 @@ def finished(job: Job) -> dict | None:
     if s.get("point") != job.point:
         raise ScenarioError(f"{p}: was computed for grid point {s.get('point')} but this sweep has {job.point} "
                             f"there; use a fresh --out directory or drop --resume")
+    if s.get("fingerprint") != fingerprint(job):
+        raise ScenarioError(f"{p}: was computed from another version of the scenario or of its FMUs; use a "
+                            f"fresh --out directory or drop --resume")
     return s
 
 

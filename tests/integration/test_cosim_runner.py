@@ -176,6 +176,7 @@ def test_libcosim_runs_the_ssp_export_and_matches_our_jacobi_runner(fmus, tmp_pa
     raw = short("earthquake_curve", stop=1.5)
     raw["scenario"]["algorithm"] = "jacobi"
     raw["fmus"]["quake"]["parameters"]["t_delay"] = 0.2
+    raw["fmus"]["quake"]["parameters"]["seed"] = 7          # not the FMU's default: the binding must arrive
     sc = parse_scenario(raw, load_scenario("earthquake_curve").path)
     ours = run_scenario(sc)
     assert ours.status == "ok"
@@ -255,3 +256,60 @@ def test_input_extrapolation_cuts_the_coupling_error(fmus):
             r = run(coarse, alg, ex)
             err[ex] = np.max(np.abs(r["bogie.y1"] - ref["bogie.y1"][idx]))
         assert err[True] < 0.3 * err[False], (alg, err)
+
+
+def test_an_override_of_a_connected_input_is_refused(fmus):
+    raw = short("earthquake_curve")
+    with pytest.raises(ScenarioError, match=r"bogie.curvature is connected to an output, so a value given for it "
+                                            r"would be overwritten at every step"):
+        run_scenario(parse_scenario(raw, Path("x.toml")), overrides={"bogie.curvature": 0.01})
+
+
+@pytest.mark.parametrize("patch, msg", [
+    ({"parameters": {"seed": "abc"}}, "x.toml: fmus.quake.parameters: seed = 'abc' does not fit the Real variable "
+                                      "of FMU instance 'quake' (Earthquake.fmu); give a number"),
+    ({"parameters": {"scaling": 1.5}}, "x.toml: fmus.quake.parameters: scaling = 1.5 does not fit the Integer "
+                                       "variable of FMU instance 'quake' (Earthquake.fmu); give a whole number"),
+])
+def test_a_value_of_the_wrong_type_is_refused_before_the_run(fmus, patch, msg):
+    raw = short("earthquake_curve")
+    raw["fmus"]["quake"].update(patch)
+    with pytest.raises(ScenarioError) as e:
+        run_scenario(parse_scenario(raw, Path("x.toml")))
+    assert str(e.value) == msg
+
+
+def test_metric_and_recorded_signals_are_checked_against_the_fmus(fmus):
+    raw = short("earthquake_curve")
+    raw["metrics"] = {"m": {"signal": "quake.a_gyy", "kind": "max"}}
+    with pytest.raises(ScenarioError, match=r"x.toml: metrics.m.signal: FMU instance 'quake' \(Earthquake.fmu\) "
+                                            r"has no variable 'a_gyy'; did you mean 'a_gy'"):
+        run_scenario(parse_scenario(raw, Path("x.toml")))
+    raw = short("earthquake_curve")
+    raw["record"]["signals"] = ["quake.record_file"]
+    with pytest.raises(ScenarioError, match=r"quake.record_file is a String variable; only numbers can be recorded"):
+        run_scenario(parse_scenario(raw, Path("x.toml")))
+    raw = short("earthquake_curve")
+    raw["inputs"]["bogie.y1"] = 0.0
+    with pytest.raises(ScenarioError, match=r"'y1' of FMU instance 'bogie' \(Bogie12.fmu\) is an output, not "
+                                            r"input or parameter"):
+        run_scenario(parse_scenario(raw, Path("x.toml")))
+
+
+def test_a_metric_on_an_unrecorded_signal_is_recorded_for_it(fmus):
+    raw = short("earthquake_curve")
+    raw["record"]["signals"] = ["bogie.y1"]
+    raw["metrics"] = {"qmax": {"signal": "bogie.QP_R2", "kind": "max"}}
+    from railfmu.cosim.results import metrics
+    sc = parse_scenario(raw, Path("x.toml"))
+    r = run_scenario(sc)
+    assert "bogie.QP_R2" in r.signals and metrics(sc, r)["qmax"] == pytest.approx(float(np.max(r["bogie.QP_R2"])))
+
+
+def test_resume_refuses_runs_of_another_version_of_the_scenario(fmus, tmp_path):
+    sc = parse_scenario(_small_sweep(), load_scenario("fig4a_kpx").path)
+    run_sweep(sc, tmp_path, progress=False, stop_after=1)
+    raw = _small_sweep()
+    raw["scenario"]["stop"] = 0.25
+    with pytest.raises(ScenarioError, match=r"was computed from another version of the scenario or of its FMUs"):
+        run_sweep(parse_scenario(raw, load_scenario("fig4a_kpx").path), tmp_path, progress=False, resume=True)

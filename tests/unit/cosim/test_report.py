@@ -32,3 +32,16 @@ def test_failed_runs_are_left_out_and_above_at_the_first_point_is_reported_there
     sc = parse_scenario(RAW)
     sums = [s(40, 1.0, 3e-4), s(50, 1.0, 0.0, status="failed"), s(60, 1.0, 5e-4)]
     assert threshold_crossings(sc, sums)[0]["crossing"] == 40
+
+
+def test_time_above_sums_the_held_intervals_not_the_samples():
+    import numpy as np
+    from railfmu.cosim.master import RunResult
+    from railfmu.cosim.results import metric_value
+    from railfmu.cosim.scenario import Metric
+    t = 0.005 * np.arange(21)                       # 0 .. 0.1 s
+    x = np.where(t < 0.05 - 1e-12, 1.0, 0.0)        # above on [0, 0.05)
+    r = RunResult("t", t, {"a.f": x}, {"a.f": "1"})
+    assert metric_value(Metric("m", "a.f", "time_above", threshold=0.5), r) == pytest.approx(0.05)
+    assert metric_value(Metric("m", "a.f", "time_above", threshold=-1.0), r) == pytest.approx(0.1)
+    assert metric_value(Metric("m", "a.f", "time_above", t_from=0.05, threshold=-1.0), r) == pytest.approx(0.05)
