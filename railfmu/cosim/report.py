@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import ScenarioError
 from ..units import from_si
 from .master import RunResult
 from .results import (default_plot_signals, plot_time_histories, read_csv, summary, write_csv, write_json)
@@ -80,12 +81,13 @@ def threshold_crossings(sc: Scenario, summaries: list[dict]) -> list[dict]:
         for key, pts in groups.items():
             pts.sort()
             cross = None
-            for (x0, v0), (x1, v1) in zip(pts, pts[1:]):
-                if v0 <= m.threshold < v1:
-                    cross = x0 + (m.threshold - v0) * (x1 - x0) / (v1 - v0)
-                    break
-            if cross is None and pts and pts[0][1] > m.threshold:
+            if pts and pts[0][1] > m.threshold:
                 cross = pts[0][0]      # above already at the first point: an upper bound
+            else:
+                for (x0, v0), (x1, v1) in zip(pts, pts[1:]):
+                    if v0 <= m.threshold < v1:
+                        cross = x0 + (m.threshold - v0) * (x1 - x0) / (v1 - v0)
+                        break
             out.append({"metric": m.name, "threshold": m.threshold, "axis": x_name,
                         "others": dict(zip(others, key)), "crossing": cross})
     return out
@@ -200,6 +202,11 @@ def replot(results: Path | list[Path], metric: str | None = None, out: Path | No
             sweeps.append(sw)
             for m in sw[0].metrics:
                 made.append(plot_sweep(sw[0], sw[1], m.name, d / f"sweep_{m.name}.png"))
+    if metric is not None:
+        for sc, _ in sweeps:
+            if metric not in [m.name for m in sc.metrics]:
+                raise ScenarioError(f"--metric {metric!r}: sweep {sc.name!r} has no such metric; its metrics: "
+                                    f"{', '.join(m.name for m in sc.metrics)}")
     if len(sweeps) > 1:
         metric = metric or sweeps[0][0].metrics[0].name
         out = out or dirs[0].parent / f"panels_{metric}.png"

@@ -45,3 +45,9 @@ def test_time_above_sums_the_held_intervals_not_the_samples():
     assert metric_value(Metric("m", "a.f", "time_above", threshold=0.5), r) == pytest.approx(0.05)
     assert metric_value(Metric("m", "a.f", "time_above", threshold=-1.0), r) == pytest.approx(0.1)
     assert metric_value(Metric("m", "a.f", "time_above", t_from=0.05, threshold=-1.0), r) == pytest.approx(0.05)
+
+
+def test_above_at_the_first_point_wins_over_a_later_rise():
+    sc = parse_scenario(RAW)
+    sums = [s(40, 1.0, 3e-4), s(50, 1.0, 0.0), s(60, 1.0, 5e-4)]
+    assert threshold_crossings(sc, sums)[0]["crossing"] == 40
