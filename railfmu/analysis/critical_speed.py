@@ -705,7 +705,6 @@ def report(lam_e: float | None = None, figures: str | None = "docs/figures", dra
         echo(f"| {r['case']} | {r['definition']} | {_fmt(r['V_cr_m_s'], 3)} | {_fmt(r['V_cr_km_h'], 1)} | "
              f"{_fmt(r['frequency_Hz'], 3)} | {_fmt(r['paper_m_s'], 1)} |")
     by = {(r["case"], r["definition"]): r["V_cr_m_s"] for r in rows}
-    full = by[("full scale, on track", "linear")]
     echo("T7 ratios full-scale-on-track / case:")
     for c in dict.fromkeys(r["case"] for r in rows):
         vals = ", ".join(f"{d}: {by[(full_c, d)] / by[(c, d)]:.5f}" for d in DEFINITIONS

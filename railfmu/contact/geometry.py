@@ -39,7 +39,7 @@ import bisect
 import math
 from typing import Protocol
 
-from ._checks import bad, finite, nonnegative, positive
+from ._checks import bad, nonnegative, positive
 
 _isfinite = math.isfinite
 

@@ -19,7 +19,6 @@ failure and the FMU's own log messages.
 from __future__ import annotations
 
 import ctypes
-import math
 import shutil
 import tempfile
 from dataclasses import dataclass, field

@@ -6,10 +6,8 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 
 from ..errors import ScenarioError
-from ..units import from_si
 from .master import RunResult
 from .results import (default_plot_signals, plot_time_histories, read_csv, summary, write_csv, write_json)
 from .scenario import Scenario

@@ -15,7 +15,7 @@ import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
 from ..errors import ScenarioError
 from .scenario import Scenario, parse_scenario
@@ -150,12 +150,9 @@ def run_sweep(sc: Scenario, out_dir: Path, *, workers: int = 1, scheduler: str |
         raise ScenarioError(f"--workers = {workers} must be at least 1")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    if fmu_dir is None:
-        from .master import default_fmu_dir, locate_fmu
-        fmu_dir = default_fmu_dir()
-    fmu_dir = Path(fmu_dir).resolve()
+    from .master import default_fmu_dir, locate_fmu
+    fmu_dir = Path(fmu_dir if fmu_dir is not None else default_fmu_dir()).resolve()
     # build missing built-in FMUs once, before any worker starts
-    from .master import locate_fmu
     for f in sc.fmus:
         locate_fmu(f.fmu, fmu_dir, log=lambda m: print(m, file=sys.stderr))
     jobs = jobs_for(sc, out_dir, reduced, fmu_dir)

@@ -118,7 +118,7 @@ def scale_rig(full: ParameterSet, sigma: float = 5.0, strategy: str = "ideal", *
     if strategy == "ideal":
         title = title or f"{full.title}, scaled 1/{sigma:g}, ideal similarity (time scale 1)"
         return scale_ideal(full, sigma, name=name, title=title,
-                           reason=f"scaling strategy 'ideal' (ideal similarity incl. creep and load)")
+                           reason="scaling strategy 'ideal' (ideal similarity incl. creep and load)")
     title = title or (f"{full.title}, scaled 1/{sigma:g}, physical rig (real shear modulus, weight "
                       f"1/sigma^3 in real gravity, Hertz-Kalker recomputed)")
     ideal = scale_ideal(full, sigma, name=name, title=title,

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar, Sequence
 

@@ -1,5 +1,4 @@
 """Scenario files: parsing, unit conversion and the errors for bad input (messages pinned)."""
-from pathlib import Path
 
 import pytest
 
