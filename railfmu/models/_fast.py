@@ -708,6 +708,60 @@ def rr_rk4(x0, U, t0, dt, n, P, I, KC, inv_mass):
     return x, True
 
 
+class CompiledKernels:
+    """``rhs``, ``outputs`` and ``rk4_steps`` of a model through its compiled kernels.
+
+    A model that mixes this in names its kernels in ``KERNELS`` (right-hand side, outputs, RK4
+    loop: function names of this module), packs their trailing arguments into ``self._fast``
+    (None: no kernels, e.g. numba missing or ``RAILFMU_JIT=0``), checks an input vector in
+    ``_check_fast_inputs(u)`` (raising the model's typed error) and keeps the plain-Python
+    reference in ``_rhs_python`` and ``_outputs_python``. A kernel result that is not finite is
+    recomputed by the Python path, which then raises the typed error with its message.
+    """
+
+    KERNELS: tuple[str, str, str] = ("", "", "")
+    _fast: tuple | None = None
+
+    def _kernel(self, i: int):
+        return globals()[self.KERNELS[i]]
+
+    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Time derivative of the state (SI)."""
+        if self._fast is not None:
+            self._check_fast_inputs(u)
+            out = self._kernel(0)(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(out.sum()):
+                return out
+        return self._rhs_python(t, x, u)
+
+    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Derived outputs in ``OUTPUTS`` order."""
+        if self._fast is not None:
+            self._check_fast_inputs(u)
+            y = self._kernel(1)(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
+            if math.isfinite(y.sum()):
+                return y
+        return self._outputs_python(t, x, u)
+
+    def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
+        """``n`` classical RK4 steps of ``dt`` [s] from ``x0`` by the compiled kernel, or None.
+
+        ``U`` [SI] is one input row held over all steps, or ``3*n`` rows: for step ``k`` the inputs
+        at ``t0 + k*dt``, ``+ dt/2`` and ``+ dt``. None means: no compiled kernel, or a stage went
+        non-finite; the caller then integrates with :meth:`rhs` (which raises the typed error).
+        Used by :class:`railfmu.integrate.RK4`; the arithmetic is that of ``RK4.advance``.
+        """
+        if self._fast is None:
+            return None
+        if U.shape[0] == 1:
+            self._check_fast_inputs(U[0])
+        elif not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
+            for row in U:
+                self._check_fast_inputs(row)
+        x, ok = self._kernel(2)(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
+        return x if ok else None
+
+
 def warm_up() -> float:
     """Compile (or load from the cache) every kernel once; returns the seconds it took."""
     import time

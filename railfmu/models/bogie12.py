@@ -119,7 +119,7 @@ def _outputs() -> tuple[Var, ...]:
     return tuple(out)
 
 
-class Bogie12(Model):
+class Bogie12(_fast.CompiledKernels, Model):
     """Cheng (2012) 12-DOF bogie: two wheelsets and a frame on curved, canted track.
 
     Inputs (SI): ``V`` forward speed, ``curvature`` ``1/R`` (+ = curve to the
@@ -154,6 +154,8 @@ class Bogie12(Model):
     """
 
     name: ClassVar[str] = "bogie12"
+    #: compiled kernels of :mod:`._fast` (right-hand side, outputs, RK4 loop)
+    KERNELS = ("b12_rhs", "b12_outputs", "b12_rk4")
     default_parameter_set: ClassVar[str] = "cheng2012"
 
     #: Default fixed RK4 step [s], chosen by measurement (docs/validation_cheng.md,
@@ -367,6 +369,9 @@ class Bogie12(Model):
         return z, phi, dz, dphi
 
     # ------------------------------------------------------------------ right-hand side
+    def _check_fast_inputs(self, u) -> None:
+        self._check_inputs(u)
+
     def _check_inputs(self, u: np.ndarray) -> tuple[float, float, float, float, float]:
         V, kap, cant, agy, agz = float(u[0]), float(u[1]), float(u[2]), float(u[3]), float(u[4])
         if not V > 0.0 or V == math.inf:
@@ -550,15 +555,6 @@ class Bogie12(Model):
                 dets.append(r[4])
         return Q, qd, kin, dets, a_lat
 
-    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Time derivative of the 24 states (SI)."""
-        if self._fast is not None:
-            self._check_inputs(u)
-            out = _fast.b12_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
-            if math.isfinite(out.sum()):
-                return out
-        return self._rhs_python(t, x, u)
-
     def _rhs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The plain-Python right-hand side (the reference of the compiled kernel)."""
         Q, qd, kin, _, _ = self._generalised(t, x, u, False)
@@ -569,33 +565,6 @@ class Bogie12(Model):
                 acc[o + 1] = dzk * acc[o]
                 acc[o + 2] = dpk * acc[o]
         return np.concatenate((qd, acc))
-
-    def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
-        """``n`` classical RK4 steps of ``dt`` [s] from ``x0`` by the compiled kernel, or None.
-
-        ``U`` [SI] is one input row held over all steps, or ``3*n`` rows: for step ``k`` the inputs
-        at ``t0 + k*dt``, ``+ dt/2`` and ``+ dt``. None means: no compiled kernel, or a stage went
-        non-finite; the caller then integrates with :meth:`rhs` (which raises the typed error).
-        Used by :class:`railfmu.integrate.RK4`; the arithmetic is that of ``RK4.advance``.
-        """
-        if self._fast is None:
-            return None
-        if U.shape[0] == 1:
-            self._check_inputs(U[0])
-        elif not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
-            for row in U:
-                self._check_inputs(row)
-        x, ok = _fast.b12_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
-        return x if ok else None
-
-    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Derived outputs in ``OUTPUTS`` order."""
-        if self._fast is not None:
-            self._check_inputs(u)
-            y = _fast.b12_outputs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
-            if math.isfinite(y.sum()):
-                return y
-        return self._outputs_python(t, x, u)
 
     def _outputs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The plain-Python outputs (the reference of the compiled kernel)."""

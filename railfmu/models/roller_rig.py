@@ -101,7 +101,7 @@ def _output_vars() -> tuple[Var, ...]:
     return tuple(out)
 
 
-class RollerRig(Model):
+class RollerRig(_fast.CompiledKernels, Model):
     """Anyakwo bogie on tangent track or on a roller rig (12 states, input ``V``).
 
     Parameters
@@ -144,6 +144,8 @@ class RollerRig(Model):
     """
 
     name: ClassVar[str] = "roller_rig"
+    #: compiled kernels of :mod:`._fast` (right-hand side, outputs, RK4 loop)
+    KERNELS = ("rr_rhs", "rr_outputs", "rr_rk4")
     STATES: ClassVar[tuple[Var, ...]] = _state_vars()
     INPUTS: ClassVar[tuple[Var, ...]] = (
         Var("V", "m/s", "forward speed on track; roller surface speed on rollers (> 0). The start value "
@@ -349,20 +351,15 @@ class RollerRig(Model):
                         "F_fl": Ffl, "flange": 1.0 if abs(y) > self._d_f else 0.0}
 
     # ------------------------------------------------------------------ model contract
+    def _check_fast_inputs(self, u) -> None:
+        self._speed(u)
+
     def _speed(self, u) -> float:
         V = float(u[0])
         if not (V > 0.0 and math.isfinite(V)):
             raise ModelError(f"{self.name}: speed V = {V!r} m/s must be finite and > 0 (the creepages divide "
                              f"by V); give a positive forward (or roller surface) speed")
         return V
-
-    def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        if self._fast is not None:
-            self._speed(u)
-            out = _fast.rr_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
-            if math.isfinite(out.sum()):
-                return out
-        return self._rhs_python(t, x, u)
 
     def _rhs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The plain-Python right-hand side (the reference of the compiled kernel)."""
@@ -379,27 +376,6 @@ class RollerRig(Model):
         out[:6] = x[6:]
         out[6:] = acc
         return out
-
-    def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
-        """``n`` RK4 steps by the compiled kernel, or None (see :meth:`Bogie12.rk4_steps
-        <railfmu.models.bogie12.Bogie12.rk4_steps>`)."""
-        if self._fast is None:
-            return None
-        if U.shape[0] == 1:
-            self._speed(U[0])
-        elif not (np.isfinite(U).all() and (U[:, 0] > 0.0).all()):
-            for row in U:
-                self._speed(row)
-        x, ok = _fast.rr_rk4(np.asarray(x0, dtype=float), U, float(t0), float(dt), int(n), *self._fast)
-        return x if ok else None
-
-    def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        if self._fast is not None:
-            self._speed(u)
-            y = _fast.rr_outputs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), *self._fast)
-            if math.isfinite(y.sum()):
-                return y
-        return self._outputs_python(t, x, u)
 
     def _outputs_python(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The plain-Python outputs (the reference of the compiled kernel)."""
