@@ -317,8 +317,14 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
         links.append((insts[si], sv, insts[di], dv))
 
     names = list(insts)
-    order = _topological(names, [(c.src_instance, c.dst_instance) for c in sc.connections]) \
-        if sc.algorithm == "gauss-seidel" else names
+    edges = [(c.src_instance, c.dst_instance) for c in sc.connections]
+    try:
+        dependency_order: list[str] | None = _topological(names, edges)
+    except ScenarioError:
+        if sc.algorithm == "gauss-seidel":
+            raise
+        dependency_order = None   # a loop: Jacobi needs no order
+    order = dependency_order if sc.algorithm == "gauss-seidel" else names
 
     # recorded signals: default every output of every instance
     rec: list[tuple[_Instance, _Var, str]] = []
@@ -397,8 +403,7 @@ def _run(sc: Scenario, insts: dict[str, _Instance], overrides: dict[str, Any],
     from fmpy.fmi1 import FMICallException
 
     # initialisation in dependency order: each FMU gets its upstream outputs as initial inputs
-    init_order = _topological(names, [(c.src_instance, c.dst_instance) for c in sc.connections]) \
-        if _acyclic(names, sc) else names
+    init_order = dependency_order or names
     for n in init_order:
         inst = insts[n]
         try:
@@ -491,12 +496,4 @@ def _same_dimension(u1: str, u2: str) -> bool:
     try:
         return same_dimension(u1, u2)
     except ValueError:
-        return False
-
-
-def _acyclic(names: list[str], sc: Scenario) -> bool:
-    try:
-        _topological(names, [(c.src_instance, c.dst_instance) for c in sc.connections])
-        return True
-    except ScenarioError:
         return False
