@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import ScenarioError
-from .scenario import Scenario, parse_scenario
+from .scenario import BUILTIN_FMUS, Scenario, parse_scenario
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ def fingerprint(job: Job) -> str:
     for spec in sorted(job.raw.get("fmus", {}).values(), key=lambda f: str(f.get("fmu"))):
         ref = str(spec.get("fmu"))
         p = locate_fmu(ref, Path(job.fmu_dir) if job.fmu_dir else None, build_missing=False) \
-            if ref in ("Bogie12", "RollerRig", "TrackCurvature", "Earthquake") else \
+            if ref in BUILTIN_FMUS else \
             (Path(job.path).parent / ref if job.path and not Path(ref).is_absolute() else Path(ref))
         if p.exists():
             h.update(hashlib.sha256(p.read_bytes()).digest())
