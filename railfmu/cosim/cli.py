@@ -47,8 +47,9 @@ def _metric_lines(s: dict) -> list[str]:
         t = s.get("t_end_reached")
         note = (f"  (run failed at t = {s['failed_at']:.6g} s: over the part up to t = {t:.6g} s only)"
                 if s.get("failed_at") is not None and t is not None else "  (run failed: no result)")
-    from .results import assessment_line
+    from .results import assessment_line, threshold_text
     units, assessed = s.get("metric_units", {}), s.get("assessments", {})
+    checks = s.get("threshold_checks", {})
     why = s.get("metric_notes", {})
     lines = []
     for k, v in s["metrics"].items():
@@ -56,7 +57,8 @@ def _metric_lines(s: dict) -> list[str]:
             lines.append(f"  {k}: {assessment_line(assessed[k])}" + note)
         else:
             u = units.get(k, "1")
-            lines.append((f"  {k} = {v:.6g}" + (f" {u}" if u not in ("1", "") else "") if v is not None
+            check = threshold_text(checks[k], u) if k in checks and v is not None else ""
+            lines.append((f"  {k} = {v:.6g}" + (f" {u}" if u not in ("1", "") else "") + check if v is not None
                           else f"  {k} = n/a" + (f" ({why[k]})" if k in why else "")) + note)
     return lines
 

@@ -249,6 +249,39 @@ def _show(v: float, unit: str) -> str:
     return f"{v * f:.3g}" + (f" {u}" if u else "")
 
 
+#: The plain kinds whose ``threshold`` is a limit on the value (``min``'s a lower one); ``time_above``'s
+#: threshold is the level it counts time above, not a limit.
+_LIMITED_KINDS = {"rms": 1, "max": 1, "maxabs": 1, "mean": 1, "final": 1, "min": -1}
+
+
+def threshold_checks(sc: Scenario, values: dict[str, float | None]) -> dict[str, dict]:
+    """The plain metrics with a ``threshold`` held against it: ``{name: {"limit", "ratio", "verdict",
+    "bound"}}`` (the limit the scenario gives; an upper bound but for ``min``)."""
+    out = {}
+    for m in sc.metrics:
+        sign = _LIMITED_KINDS.get(m.kind)
+        if sign is None or m.threshold is None:
+            continue
+        v = values.get(m.name)
+        if v is None or not math.isfinite(v):
+            out[m.name] = {"limit": m.threshold, "ratio": None, "verdict": "not assessed",
+                           "bound": "upper" if sign > 0 else "lower"}
+            continue
+        ok = v <= m.threshold if sign > 0 else v >= m.threshold
+        out[m.name] = {"limit": m.threshold, "ratio": v / m.threshold if m.threshold else None,
+                       "verdict": "ok" if ok else "limit exceeded", "bound": "upper" if sign > 0 else "lower"}
+    return out
+
+
+def threshold_text(c: dict, unit: str) -> str:
+    """``, limit 0.8 (the scenario's threshold): 55 %, ok`` for a metric line (the limit in the value's
+    unit, SI, as the line prints the value)."""
+    word = "limit" if c["bound"] == "upper" else "lower limit"
+    head = f", {word} {c['limit']:.6g}" + (f" {unit}" if unit not in ("1", "") else "") + " (the scenario's threshold)"
+    return head + (f": {100.0 * c['ratio']:.0f} %, {c['verdict']}" if c["ratio"] is not None
+                   else f": {c['verdict']}")
+
+
 def assessment_fields(a: MetricAssessment) -> dict:
     """The JSON fields of an assessment metric: value, unit, limit, ratio, verdict, statistic, source."""
     return {"quantity": a.quantity, "value": a.value, "unit": a.unit, "limit": a.limit, "limit_name": a.limit_name,
@@ -323,11 +356,12 @@ def _clean(x: Any) -> Any:
 
 def summary(sc: Scenario, r: RunResult, point: dict | None = None) -> dict:
     assessed = {k: assessment_fields(a) for k, a in assessments(sc, r).items()}
+    values = metrics(sc, r)
     return _clean({
         "scenario": sc.name, "file": str(sc.path.resolve()) if sc.path else None, "description": sc.description,
         "status": r.status, "message": r.message, "failed_at": r.failed_at,
         "t_end_reached": float(r.t[-1]) if len(r.t) else None,
-        "settings": r.settings, "point": point or {}, "metrics": metrics(sc, r),
+        "settings": r.settings, "point": point or {}, "metrics": values,
         # a failed or stopped run's metrics cover the part before its end only
         "metrics_note": None if r.status == "ok" else
         (f"the run {'was stopped' if r.status == 'stopped' else 'failed'} at t = {r.failed_at:.6g} s: the metrics "
@@ -339,6 +373,8 @@ def summary(sc: Scenario, r: RunResult, point: dict | None = None) -> dict:
         "metric_limits": {k: {"limit": a["limit"], "source": a["source"]} for k, a in assessed.items()},
         # and each with its unit, limit, ratio and verdict
         "assessments": assessed,
+        # the plain metrics with a threshold: the threshold as their limit, ratio and verdict
+        "threshold_checks": threshold_checks(sc, values),
         "parameters": {f.instance: dict(f.parameters) for f in sc.fmus}, "inputs": dict(sc.inputs),
         "versions": versions(),
     })

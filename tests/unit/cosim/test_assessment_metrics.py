@@ -155,3 +155,28 @@ def test_a_record_the_processing_refuses_gives_no_value_and_says_why():
     a = assessment(sc.metrics[0], run(t, **{"bogie.SumY_1": y, "track.s": 30.0 * t}))
     assert a.value is None and a.verdict == "not assessed" and "nan at index 999" in a.source and "not assessed" in a.source
     assert a.limit == pytest.approx(40e3)
+
+
+def test_a_plain_metric_with_a_threshold_prints_it_as_its_limit_with_ratio_and_verdict(tmp_path):
+    """``max``/``rms``/``min`` with a threshold: limit, ratio and verdict in the JSON and the printed line;
+    ``time_above``'s threshold is a level, not a limit, and gets none."""
+    from railfmu.cosim.cli import _metric_lines
+    from railfmu.cosim.report import write_run
+    sc = scenario(hi={"signal": "bogie.QP_L1", "kind": "max", "threshold": 0.8},
+                  lo={"signal": "bogie.QP_L1", "kind": "min", "threshold": 0.5},
+                  r={"signal": "bogie.y1", "kind": "rms", "threshold": 0.001},
+                  ta={"signal": "bogie.QP_L1", "kind": "time_above", "threshold": 0.5})
+    t = np.arange(0.0, 1.0, 0.01)
+    q = 0.2 + 0.2 * t                  # 0.2 ... 0.398: max 0.398, min 0.2
+    r = RunResult("t", t, {"bogie.QP_L1": q, "bogie.y1": np.full(t.size, 0.004)}, {"bogie.y1": "m"})
+    out = write_run(sc, r, tmp_path)
+    c = out["threshold_checks"]
+    assert set(c) == {"hi", "lo", "r"}
+    assert c["hi"]["verdict"] == "ok" and c["hi"]["ratio"] == pytest.approx(q.max() / 0.8, rel=1e-12)
+    assert c["lo"]["verdict"] == "limit exceeded" and c["lo"]["bound"] == "lower"
+    assert c["r"]["verdict"] == "limit exceeded" and c["r"]["ratio"] == pytest.approx(4.0, rel=1e-12)
+    lines = _metric_lines(out)
+    assert "  hi = 0.398, limit 0.8 (the scenario's threshold): 50 %, ok" in lines
+    assert "  lo = 0.2, lower limit 0.5 (the scenario's threshold): 40 %, limit exceeded" in lines
+    assert "  r = 0.004 m, limit 0.001 m (the scenario's threshold): 400 %, limit exceeded" in lines
+    assert any(x.startswith("  ta = ") and "limit" not in x for x in lines), lines
