@@ -130,7 +130,9 @@ def default_fmu_dir() -> Path:
 
 def locate_fmu(ref: str, fmu_dir: Path | None = None, build_missing: bool = True,
                log: Callable[[str], None] | None = None) -> Path:
-    """Path of an FMU given by built-in name or path; builds a missing built-in one."""
+    """Path of an FMU given by built-in name or path; builds a missing built-in one, and (with
+    ``build_missing``) rebuilds one whose bundled sources no longer match railfmu's
+    (:func:`railfmu.fmu.build.stale_reason`), so that a run never uses an FMU older than the code."""
     if ref not in BUILTIN_FMUS:
         return Path(ref)
     d = Path(fmu_dir or default_fmu_dir())
@@ -142,6 +144,13 @@ def locate_fmu(ref: str, fmu_dir: Path | None = None, build_missing: bool = True
         if log:
             log(f"building {ref}.fmu into {d}")
         build_all(d, names=[ref])
+    elif build_missing:
+        from ..fmu.build import build_all, stale_reason
+        why = stale_reason(p)
+        if why:
+            if log:
+                log(f"rebuilding {ref}.fmu in {d}: {why}")
+            build_all(d, names=[ref])
     return p
 
 

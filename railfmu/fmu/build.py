@@ -293,3 +293,45 @@ def validate_all(fmu_dir: str | Path) -> dict[str, list[str]]:
         except Exception as e:  # noqa: BLE001 - a broken archive is a problem to report, not a crash
             out[p.stem] = [f"cannot be read: {type(e).__name__}: {e}"]
     return out
+
+
+def stale_reason(fmu: str | Path, source_dir: str | Path | None = None) -> str | None:
+    """Why the built-in FMU ``fmu`` no longer matches the sources it would be built from today, or None.
+
+    The bundle records its files and their hash (``_bundle.py``); the FMU is stale when one of those files
+    changed or is gone, or when its slave script (``fmu_src/<Name>.py``) changed. An FMU without such a
+    record (not built by :func:`build_fmu`, or built without isolation) is not judged: None. The native
+    layer is not compared (its binaries are built from the C source by hash, see :mod:`.binaries`)."""
+    import ast
+    import zipfile
+
+    fmu = Path(fmu)
+    pkg_dir = Path(__file__).resolve().parents[1]
+    script = Path(source_dir or default_source_dir()) / f"{fmu.stem}.py"
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            names = z.namelist()
+            bundle = next((n for n in names if re.fullmatch(rf"resources/{PACKAGE}_b[0-9a-f]{{12}}/_bundle\.py", n)),
+                          None)
+            if bundle is None:
+                return None
+            record = {t.targets[0].id: ast.literal_eval(t.value) for t in ast.parse(z.read(bundle).decode()).body
+                      if isinstance(t, ast.Assign) and isinstance(t.targets[0], ast.Name)}
+            config = json.loads(z.read(NATIVE_CONFIG)) if NATIVE_CONFIG in names else {}
+            slave = z.read(f"resources/{config['module']}.py").decode() if config.get("module") else None
+    except (OSError, zipfile.BadZipFile, KeyError, ValueError, SyntaxError) as e:
+        return f"its bundle cannot be read ({type(e).__name__}: {e})"
+    files = record.get("BUNDLE_FILES")
+    if files is None or "BUNDLE_HASH" not in record:
+        return None
+    gone = [f for f in files if not (pkg_dir / f).is_file()]
+    if gone:
+        return f"{PACKAGE}/{gone[0]} it bundles is gone"
+    digest = package_hash(pkg_dir, files)
+    if digest != record["BUNDLE_HASH"]:
+        return f"{PACKAGE}'s sources changed since it was built (bundle {record['BUNDLE_HASH'][:12]}, now {digest[:12]})"
+    if slave is not None and script.is_file():
+        name = f"{PACKAGE}_b{digest[:12]}"
+        if slave != _PREAMBLE.format(name=name) + rewrite_imports(script.read_text(), name, str(script)):
+            return f"its slave script {script.name} changed since it was built"
+    return None
