@@ -716,6 +716,11 @@ def initialise(sc: Scenario, insts: Mapping[str, _Instance], b: Binding) -> None
 
     init_order = b.dependency_order or list(insts)
     starts = {f.instance: f.initial_state for f in sc.fmus}
+    # quasi-static instances that feed each other (a car body on its bogies) are solved together
+    qs = {n for n in init_order if starts.get(n) == "quasi_static"}
+    group = sorted({x for si, _, di, _ in b.links if si in qs and di in qs and si != di for x in (si, di)},
+                   key=init_order.index)
+    solved: dict[str, dict[str, float]] = {}
     for k, n in enumerate(init_order):
         inst = insts[n]
         try:
@@ -729,7 +734,11 @@ def initialise(sc: Scenario, insts: Mapping[str, _Instance], b: Binding) -> None
             for si, sv, di, dv in b.links:
                 if di == n and si in init_order[:k]:
                     inst.set(dv, insts[si].slave.getReal([sv.vr])[0])
-            if starts.get(n) == "quasi_static":
+            if n in group:
+                if not solved:
+                    solved = _coupled_quasi_static_start(sc, group, b, insts, init_order[:k])
+                _set_start(sc, n, inst, solved[n])
+            elif starts.get(n) == "quasi_static":
                 _quasi_static_start(sc, n, inst, b, insts, init_order[:k])
             inst.slave.exitInitializationMode()
         except FMICallException as e:
@@ -747,8 +756,33 @@ def _quasi_static_start(sc: Scenario, n: str, inst: _Instance, b: Binding, insts
             inputs[dv.name] = insts[si].slave.getReal([sv.vr])[0]
     x0 = quasi_static_state(inst.md.modelName, {v.name: val for v, val in b.params[n].items()}, inputs,
                             f"{sc.where()}: fmus.{n}")
+    _set_start(sc, n, inst, x0)
+
+
+def _set_start(sc: Scenario, n: str, inst: _Instance, x0: Mapping[str, float]) -> None:
     for name, val in x0.items():
         inst.set(inst.var(name, f"{sc.where()}: fmus.{n} (quasi-static start)", ("parameter",)), val)
+
+
+def _coupled_quasi_static_start(sc: Scenario, group: list[str], b: Binding, insts: Mapping[str, _Instance],
+                                upstream: list[str]) -> dict[str, dict[str, float]]:
+    """The quasi-static start of the instances of ``group`` (which feed each other), solved together before
+    the first of them leaves initialisation; every other FMU that feeds them must be initialised before."""
+    from .initial import coupled_quasi_static
+    late = sorted({si for si, _, di, _ in b.links if di in group and si not in group and si not in upstream})
+    if late:
+        raise ScenarioError(f"{sc.where()}: the quasi-static start of {', '.join(group)} needs the outputs of "
+                            f"{', '.join(late)} first; put {'it' if len(late) == 1 else 'them'} before "
+                            f"{group[0]} in scenario.order")
+    members = {}
+    for n in group:
+        inputs = {v.name: float(val) for v, val in b.const_inputs[n].items()}
+        for si, sv, di, dv in b.links:
+            if di == n and si in upstream and si not in group:
+                inputs[dv.name] = insts[si].slave.getReal([sv.vr])[0]
+        members[n] = (insts[n].md.modelName, {v.name: val for v, val in b.params[n].items()}, inputs)
+    links = [(si, sv.name, di, dv.name) for si, sv, di, dv in b.links if si in group and di in group]
+    return coupled_quasi_static(members, links, f"{sc.where()}: fmus")
 
 
 def _status(st: Any) -> str:

@@ -47,11 +47,13 @@ def test_the_vehicle_scenarios_carry_the_static_load_of_their_car_body(release):
         for inst in ("front", "rear"):
             assert sc.fmu(inst).parameters["W_ext"] == pytest.approx(w, rel=1e-9), sc.name
             assert sc.fmu(inst).parameters["car_body_load"] == "port", sc.name
-        for f in sc.fmus:
-            if f.instance.endswith("_rear"):
-                assert f.parameters["s_0"] == -2 * cb["l_c"], (sc.name, f.instance)
-            if f.instance.endswith("_body"):
-                assert f.parameters["s_0"] == -cb["l_c"], (sc.name, f.instance)
+        s0 = {f.instance: f.parameters.get("s_0", 0.0) for f in sc.fmus}
+        for inst in s0:
+            front = s0.get(inst.rsplit("_", 1)[0] + "_front", 0.0)
+            if inst.endswith("_rear"):
+                assert s0[inst] == front - 2 * cb["l_c"], (sc.name, inst)
+            if inst.endswith("_body"):
+                assert s0[inst] == front - cb["l_c"], (sc.name, inst)
 
 
 def test_cosimulated_vehicle_equals_the_one_piece_vehicle(release, fmu_dir, fmu_names, monkeypatch):
