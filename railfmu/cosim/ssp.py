@@ -55,6 +55,33 @@ def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
 
 
+class _Written:
+    """Write one file of the export through a temporary name beside it, renamed into place when complete: a
+    failed write (a full disk, a file-size limit) leaves no cut file under the final name and ends the export
+    with a message that names the file. ``with _Written(path) as tmp: <write tmp>``."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(f".{self.path.name}.part")
+
+    def __enter__(self) -> Path:
+        return self.tmp
+
+    def __exit__(self, kind, e, tb) -> bool:
+        if e is None:
+            try:
+                self.tmp.replace(self.path)
+                return False
+            except OSError as err:
+                e = err
+        self.tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise ScenarioError(f"export-ssp: writing {self.path} failed ({e.strerror or e}); nothing cut is left "
+                                f"under that name: free space or raise the file-size limit, or give another "
+                                f"--out") from None
+        return False
+
+
 def _variable_types(fmu: Path) -> dict[str, str]:
     from fmpy import read_model_description
     return {v.name: v.type for v in read_model_description(str(fmu), validate=False).modelVariables}
@@ -87,7 +114,7 @@ def bake_start_values(src: Path, dst: Path, values: Mapping[str, Any], types: Ma
             for child in sv:
                 if "start" in child.attrib or child.tag in ("Real", "Integer", "Boolean", "String"):
                     child.set("start", _start_text(types[name], values[name]))
-    with zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as z:
+    with _Written(dst) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in items:
             if info.filename == "modelDescription.xml":
                 data = b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(md, encoding="utf-8")
@@ -143,7 +170,8 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None,
         else:
             dst = out_dir / "fmus" / src.name
             if src.resolve() != dst.resolve():
-                shutil.copy2(src, dst)
+                with _Written(dst) as tmp:
+                    shutil.copy2(src, tmp)
         used.append(dst.name)
         comp = ET.SubElement(elements, _q("ssd", "Component"),
                              {"name": f.instance, "source": f"fmus/{dst.name}",
@@ -189,9 +217,10 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None,
     path = out_dir / "SystemStructure.ssd"
     body = ET.tostring(root, encoding="unicode")
     notes = "".join(f"\n     changed: {c.replace('--', '-')}" for c in changes)
-    path.write_text('<?xml version="1.0" encoding="UTF-8"?>\n'
-                    f"<!-- railfmu scenario {sc.name}: fixed-step Jacobi, step {sc.step:g} s{notes} -->\n"
-                    + body + "\n")
+    with _Written(path) as tmp:
+        tmp.write_text('<?xml version="1.0" encoding="UTF-8"?>\n'
+                       f"<!-- railfmu scenario {sc.name}: fixed-step Jacobi, step {sc.step:g} s{notes} -->\n"
+                       + body + "\n", encoding="utf-8")
     archive = write_archive(out_dir, used)
     if log:
         for c in changes:
@@ -222,10 +251,8 @@ def write_archive(out_dir: Path, fmus: list[str]) -> Path:
     into :func:`archive_path`; written to a temporary name first, so a reader never sees half an archive."""
     out_dir = Path(out_dir)
     dest = archive_path(out_dir)
-    tmp = dest.with_name(dest.name + ".tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+    with _Written(dest) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(out_dir / "SystemStructure.ssd", "SystemStructure.ssd")
         for name in sorted(set(fmus)):
             z.write(out_dir / "fmus" / name, f"fmus/{name}", compress_type=zipfile.ZIP_STORED)   # zips already
-    tmp.replace(dest)
     return dest

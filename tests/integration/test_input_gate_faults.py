@@ -128,6 +128,27 @@ def test_a_run_under_a_file_size_limit_keeps_its_summary_and_no_cut_file(fmus, t
     assert sorted(x.name for x in kept.parent.iterdir()) == ["sw.summary.json"]
 
 
+def test_an_ssp_export_under_a_file_size_limit_names_the_file_and_leaves_nothing_cut(fmus, tmp_path, tmp):
+    """The export writes each FMU copy, the .ssd and the archive through a temporary name: the first file
+    over the limit (the Earthquake copy with its start values, about 570 kB) ends it with its name, and
+    no file under a final name is cut; without the limit the same export completes."""
+    p = sweep_file(tmp_path / "scen", "")
+    out = tmp_path / "out" / "sw_ssp"
+    r = railfmu(["export-ssp", str(p), "--out", str(out)], tmp, limit=LIMIT)
+    assert r.returncode == 2, r.stderr
+    target = out / "fmus" / "Earthquake_quake.fmu"
+    assert one_line_error(r.stderr) == (f"export-ssp: writing {target} failed (File too large); nothing cut is "
+                                        f"left under that name: free space or raise the file-size limit, or give "
+                                        f"another --out")
+    assert [x.name for x in out.rglob("*") if x.is_file()] == []
+    r = railfmu(["export-ssp", str(p), "--out", str(out)], tmp)
+    assert r.returncode == 0, r.stderr
+    import zipfile
+    assert zipfile.ZipFile(target).testzip() is None and (out / "SystemStructure.ssd").is_file()
+    assert zipfile.ZipFile(out.parent / "sw_ssp.ssp").testzip() is None
+    assert [x.name for x in out.parent.rglob("*.part")] == []
+
+
 def test_a_sweep_under_a_file_size_limit_keeps_every_summary(fmus, tmp_path, tmp):
     p = sweep_file(tmp_path / "scen", "duration = 200.0", stop=200.0)
     out = tmp_path / "out"
