@@ -291,6 +291,39 @@ def geometry_cost(T: float, repeats: int, chunk: int = 10) -> dict:
             "ratio": walls["table"] / walls["cone"]}
 
 
+def flexible_track_cost(T: float, repeats: int, chunk: int = 10) -> dict:
+    """Bogie12 at 300 km/h on German low-disturbance tangent track (fused RK4, chunks of ``chunk`` steps, G1) on
+    the flexible track (16 more states) against the same run on the rigid track: the cost per step at the same
+    0.5 ms, and the cost of a run at each track's own step (rigid 0.5 ms, flexible FLEXIBLE_TRACK_STEP).
+    Returns the wall times and both ratios."""
+    from railfmu.models.bogie12 import FLEXIBLE_TRACK_STEP, Bogie12
+    rigid, flexible = Bogie12(), Bogie12(track="flexible")
+    if not (rigid.compiled and flexible.compiled):
+        return {"error": "compiled kernels not available"}
+    runs = {}
+    for key, m, h in (("rigid", rigid, Bogie12.DEFAULT_STEP), ("flexible_same_step", flexible, Bogie12.DEFAULT_STEP),
+                      ("flexible_own_step", flexible, FLEXIBLE_TRACK_STEP)):
+        n = int(round(T / h))
+        U = irregular_stage_inputs(m, 300.0 / 3.6, n, h)
+        x0 = m.initial_state({"y1": 1e-3})
+
+        def run(m=m, x0=x0, U=U, n=n, h=h):
+            x = x0
+            for k in range(n // chunk):
+                x = m.rk4_steps(x, U[3 * k * chunk:3 * (k + 1) * chunk], 0.0, h, chunk)
+            if x is None:
+                raise RuntimeError("flexible_track_cost: a run diverged")
+            return x
+
+        run()
+        runs[key] = run
+    w = best_of_interleaved(runs, repeats)
+    return {"simulated_s": T, "step_rigid_s": Bogie12.DEFAULT_STEP, "step_flexible_s": FLEXIBLE_TRACK_STEP,
+            "wall_rigid_s": w["rigid"], "wall_flexible_same_step_s": w["flexible_same_step"],
+            "wall_flexible_own_step_s": w["flexible_own_step"],
+            "ratio_same_step": w["flexible_same_step"] / w["rigid"], "ratio_own_step": w["flexible_own_step"] / w["rigid"]}
+
+
 # --------------------------------------------------------------------------- (a') against a previous commit
 #: Throughput ratio (this tree / the previous commit) below which the speed has fallen.
 TARGET_SPEED_RATIO = 0.95
@@ -720,6 +753,13 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
                      f"{gc['ratio']:.2f}x the wall time", "", "-"))
     elif gc:
         rows.append(("Bogie12 on the S1002/60E1 table / on the G1 cone", f"not measured ({gc['error']})", "", "-"))
+    ft = r.get("flexible_track", {})
+    if "ratio_same_step" in ft:
+        rows.append(("Bogie12 on the flexible / on the rigid track (irregular track, fused RK4, same run)",
+                     f"{ft['ratio_same_step']:.2f}x the wall time at 0.5 ms; {ft['ratio_own_step']:.2f}x at its "
+                     f"{ft['step_flexible_s'] * 1e3:g} ms", "", "-"))
+    elif ft:
+        rows.append(("Bogie12 on the flexible / on the rigid track", f"not measured ({ft['error']})", "", "-"))
     for name in ("Bogie12", "RollerRig"):
         d = a[f"{name}_direct"]
         tgt = f">= {TARGET_REALTIME:g}x" if name == "Bogie12" else ""
@@ -845,6 +885,8 @@ def main(argv=None) -> int:
         res["irregularity"] = irregularity_cost(size["direct"], size["repeats"])
         print("  standard-profile table against the cone ...", file=sys.stderr)
         res["geometry"] = geometry_cost(size["direct"], size["repeats"])
+        print("  flexible against rigid track ...", file=sys.stderr)
+        res["flexible_track"] = flexible_track_cost(size["direct"], size["repeats"])
         if args.previous != "none":
             print(f"  throughput against {args.previous} ...", file=sys.stderr)
             try:

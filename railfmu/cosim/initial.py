@@ -76,7 +76,9 @@ def quasi_static_state(model_name: str, parameters: Mapping[str, Any], inputs: M
     except RailFmuError as e:
         raise ScenarioError(f"{where}: no quasi-static state found at the start ({e}); use initial_state = "
                             f"'given' and a run-in instead") from None
-    return {f"{n}_0": float(v) for n, v in zip(model.state_names(), x)}
+    # the states the FMU declares (an option may add internal ones, e.g. Bogie12's flexible track, whose
+    # masses then start undeflected)
+    return {f"{n}_0": float(v) for n, v in zip(type(model).state_names(), x)}
 
 
 __all__ = ["quasi_static_state"]

@@ -83,6 +83,20 @@ class FileParameter:
     default: str = ""
 
 
+class _class_or_instance:
+    """A method that receives the instance when called on one and the class when called on the class: a
+    model's states are declared by its class, and an instance whose options add states (Bogie12's flexible
+    track) lists them as well."""
+
+    def __init__(self, f):
+        self.f = f
+        self.__doc__ = f.__doc__
+
+    def __get__(self, obj, cls=None):
+        owner = obj if obj is not None else cls
+        return lambda: self.f(owner)
+
+
 class Model(ABC):
     """Base class of the FMI-free models."""
 
@@ -141,9 +155,10 @@ class Model(ABC):
         """Derived outputs, in ``OUTPUTS`` order."""
 
     # ------------------------------------------------------------------ helpers
-    @classmethod
-    def state_names(cls) -> list[str]:
-        return [v.name for v in cls.STATES]
+    @_class_or_instance
+    def state_names(self_or_cls) -> list[str]:
+        """Names of the states: the class's declared ones, or an instance's (an option may add states)."""
+        return [v.name for v in self_or_cls.STATES]
 
     @classmethod
     def input_names(cls) -> list[str]:

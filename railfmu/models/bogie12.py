@@ -143,7 +143,34 @@ def _outputs() -> tuple[Var, ...]:
     for n, u, d in _PORT_FORCES:
         out.append(Var(f"body_{n}", u, f"{d} the secondary suspension puts on the car body at this bogie's pivot "
                                        "(track axes; the CarBody FMU's pivot<i>_" + n + " input)"))
+    for w in _WHEELS:
+        out.append(Var(f"rail_y_{w}", "m", f"lateral deflection (+ left) of the rail under the {_WHEEL_TEXT[w]} "
+                                           "wheel, the moving track mass's (0 on rigid track)", feedthrough=False))
+        out.append(Var(f"rail_z_{w}", "m", f"vertical deflection (+ up) of the rail under the {_WHEEL_TEXT[w]} "
+                                           "wheel from its static deflection, the moving track mass's (0 on rigid "
+                                           "track)", feedthrough=False))
     return tuple(out)
+
+
+#: The states of the flexible track's moving masses (``track = "flexible"``), after Bogie12's 24.
+_TRACK_STATES = tuple(
+    [Var(f"{k}r_{w}", "m", f"{'lateral (+ left)' if k == 'y' else 'vertical (+ up, from the static deflection)'} "
+                           f"displacement of the moving track mass under the {_WHEEL_TEXT[w]} wheel")
+     for w in _WHEELS for k in ("y", "z")])
+TRACK_STATES = _TRACK_STATES + tuple(Var(f"{v.name}_dot", "m/s", f"rate of {v.name}") for v in _TRACK_STATES)
+#: Largest |displacement| [m] and |rate| [m/s] of a track mass that is still elastic track: 20 mm, ten times the
+#: static deflection of a soft track under a 100 kN wheel.
+TRACK_STATE_LIMITS = {**{v.name: 0.02 for v in _TRACK_STATES}, **{f"{v.name}_dot": 5.0 for v in _TRACK_STATES}}
+#: RK4 step [s] an instance on flexible track recommends (its ``DEFAULT_STEP``; an FMU's ``solver_step`` default
+#: stays Bogie12's 0.5 ms, set it): the wheel on the vertical track mass through the contact stiffness is a
+#: 360 Hz mode (-60 +- 2263i 1/s at 250 km/h, against the rigid track's 213 Hz), and in flange contact on the
+#: S1002 table the lateral track mass against the contact's lateral stiffness k_c tan^2(delta) is near 1.6 kHz,
+#: beyond RK4's stability at 0.5 ms and 0.25 ms (measured: the runs diverge); at 0.1 ms a 2 s run stays
+#: within 2e-5 (y1) and 1.3e-4 (Q/P) of a 25 us reference on G1 at 300 km/h, 2.3e-3 and 1.4e-2 on S1002 at
+#: 180 km/h in flange contact (docs/track.md, "Flexible track").
+FLEXIBLE_TRACK_STEP = 1.0e-4
+#: The fields of the moving track masses in a parameter set (railfmu.parameters.track_zhai2004).
+TRACK_FIELDS = ("m_ry", "k_ry", "c_ry", "m_rz", "k_rz", "c_rz")
 
 
 #: The car-body port: the car body's motion at the pivot (inputs) and the secondary suspension's loads on it
@@ -184,6 +211,13 @@ def _irregularity_inputs() -> tuple[Var, ...]:
     return tuple(out)
 
 
+#: The track under the wheels, in Bogie12 and the Vehicle (docs/track.md, "Flexible track").
+TRACK_OPTION = Option("track", "the track under the wheels: rigid (the rails move only by the irregularity "
+                               "inputs) or flexible (a moving track mass per rail under each wheel, laterally "
+                               "and vertically, on the track's stiffness and damping: parameters m_ry ... c_rz, "
+                               "16 more states)", ("rigid", "flexible"), "rigid")
+
+
 # ---------------------------------------------------------------- the right-hand side, once
 class NormalContact(IntEnum):
     """Code of the normal-contact option in the parameter record (field ``normal``, spec 0.6)."""
@@ -199,14 +233,17 @@ class NormalContact(IntEnum):
 #: acceleration ``a_ver``, ``w_fix + w_var*a_ver/g``, external-load moment arm times load ``h_wext``,
 #: laterally loaded mass ``m_load``, frame mass ``m_t``, Kalker coefficients, friction, wheel spin
 #: inertia ``i_wy``, penalty stiffness and damping, the normal-contact and saturation codes, the
-#: half wheelbase ``l1`` (for the frame acceleration above each wheelset), and the clearance ``d_bs`` and
-#: stiffness ``k_bs`` of the secondary lateral bump stops (``k_bs = 0``: none, Cheng's bogie).
+#: half wheelbase ``l1`` (for the frame acceleration above each wheelset), the clearance ``d_bs`` and
+#: stiffness ``k_bs`` of the secondary lateral bump stops (``k_bs = 0``: none, Cheng's bogie), and the track:
+#: ``track`` 0 rigid, 1 flexible, with the moving track mass of each rail, laterally ``m_ry``, ``k_ry``,
+#: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`).
 RECORD = jit.RecordType("Bogie12Record", GEOMETRY_FIELDS + (
     ("a", float), ("n0", float), ("w0", float), ("w_fix", float), ("w_var", float), ("h_wext", float),
     ("m_load", float), ("m_t", float),
     ("f11", float), ("f12", float), ("f22", float), ("f33", float), ("mu", float), ("i_wy", float),
     ("k_c", float), ("c_c", float), ("normal", int), ("sat", int), ("l1", float), ("d_bs", float),
-    ("k_bs", float)))
+    ("k_bs", float), ("track", int), ("m_ry", float), ("k_ry", float), ("c_ry", float), ("m_rz", float),
+    ("k_rz", float), ("c_rz", float)))
 #: Detail entries per wheelset written by :func:`wheelset_loads`.
 NDET = 17
 #: Scratch floats of one right-hand-side evaluation.
@@ -225,6 +262,14 @@ NQ_PORT = 12 + 4
 #: (``car_body_load = "port"``): the frame stands off the wheelsets by the primary springs' deflection as well
 #: (at 500 km/h on Cheng's uncanted 6250 m curve, 14 t of car body on 4 K_py: 28 mm beyond the wheelsets).
 FRAME_TRAVEL_UNDER_CAR_BODY = 0.1
+#: States of the 12-DOF bogie, and the states the flexible track adds after them: the lateral and vertical
+#: displacements of the moving track masses under the four wheels (``yr_L1, zr_L1, yr_R1, zr_R1`` of the
+#: front wheelset, then the rear), then their 8 rates.
+NX = 24
+NX_TRACK = 16
+#: Outputs without the track masses' displacements, and with them.
+NOUT_BASE = 45
+NOUT = NOUT_BASE + 8
 #: Finite-difference step of :func:`kinematic` [m].
 KIN_STEP = 1e-7
 
@@ -259,7 +304,7 @@ def kinematic(p, yL, yR):
 
 @jit.kernel
 def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
-                   ydL, ydR, zrLd, zrRd, det, o):
+                   ydL, ydR, zrLd, zrRd, vrL, vrR, det, o):
     """Contact, external and gyroscopic generalised forces ``(Fy, Fz, Mx, Mz)`` on one wheelset.
 
     Track axes, [N, N, N.m, N.m]. ``Fsz``, ``Msx`` (primary vertical force and roll moment on the
@@ -267,7 +312,9 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     as the wheelset's lateral shifts relative to the left and the right rail, ``yL``, ``yR`` [m],
     the heights of the two rails at the contacts, ``zrL``, ``zrR`` [m], and their rates ``ydL``,
     ``ydR``, ``zrLd``, ``zrRd`` [m/s] (on nominal track ``yL = yR = y``, ``ydL = ydR = yd`` and the
-    heights are 0; see :func:`rail_relative`). When ``det`` has room, its entries
+    heights are 0; see :func:`rail_relative`); ``vrL``, ``vrR`` [m/s] are the lateral velocities of the
+    rails' material (the moving track masses; 0 on rigid track), which the lateral creepages are relative
+    to (:func:`rails_at`). When ``det`` has room, its entries
     ``o .. o + NDET - 1`` receive ``(Q_L, Q_R, P_L, P_R, Fy_L, Fy_R, Fx_L, Fx_R, alpha_L, alpha_R,
     flange_L, flange_R, F_flange, N_Lz, N_Rz, delta_L + phi, delta_R - phi)``.
     """
@@ -289,8 +336,8 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     xi_xL = 1.0 + a * kap - rL * spin - a * psid * inv_v
     xi_xR = 1.0 - a * kap - rR * spin + a * psid * inv_v
     vy = yd - V * psi
-    xi_yL = (vy + rL * phid) * inv_v
-    xi_yR = (vy + rR * phid) * inv_v
+    xi_yL = (vy - vrL + rL * phid) * inv_v
+    xi_yR = (vy - vrR + rR * phid) * inv_v
     om = (psid - V * kap) * inv_v
     xi_sL = om - math.sin(dL) / r0
     xi_sR = om + math.sin(dR) / r0
@@ -424,6 +471,56 @@ def rail_relative(u, j, y, yd):
 
 
 @jit.kernel
+def rails_at(p, u, x, j, y, yd):
+    """Wheelset ``j`` at ``y`` [m], ``yd`` [m/s] relative to its two rails, on rigid or flexible track.
+
+    :func:`rail_relative`'s ``(yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd)``, followed by the lateral
+    velocities of the rails' material ``(vrL, vrR)`` [m/s]. On flexible track (``p.track``) each rail
+    stands where its moving track mass has carried it, the lateral displacement ``yr`` and the vertical
+    ``zr`` of the states ``x[NX:]`` (:data:`NX_TRACK`): the wheelset's shift relative to the rail falls by
+    ``yr``, the rail's height rises by ``zr``, and their rates likewise. On rigid track the values are
+    :func:`rail_relative`'s, to the bit, and the rails' velocities 0.
+    """
+    yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd = rail_relative(u, j, y, yd)
+    if p.track == 0:
+        return yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd, 0.0, 0.0
+    b = NX + 4 * j
+    r = b + NX_TRACK // 2
+    vrL = x[r]
+    vrR = x[r + 2]
+    return (yL - x[b], yR - x[b + 2], zrL + x[b + 1], zrR + x[b + 3], ydL - vrL, ydR - vrR, zrLd + x[r + 1],
+            zrRd + x[r + 3], vrL, vrR)
+
+
+@jit.kernel
+def track_mass_rates(p, x, det, cant, agy, agz, out):
+    """d/dt of the moving track masses' states into ``out[NX:]`` (flexible track).
+
+    Under each wheel a mass ``m_ry`` laterally and ``m_rz`` vertically on the track's stiffness and damping
+    to the ground (``k_ry``, ``c_ry``, ``k_rz``, ``c_rz``), loaded by the opposite of the wheel-rail force on
+    the wheel (Newton's third law): the lateral ``-Q`` and the vertical ``-(P - n0)``, the displacements being
+    measured from the rails' static deflection under the static wheel load ``n0``. ``det`` holds the
+    per-wheel forces of both wheelsets (:func:`wheelset_loads`). The ground's lateral and vertical
+    acceleration (``a_gy``, ``a_gz``, an earthquake) and the cant's share of gravity act on the masses, whose
+    supports stand on the ground: no curving acceleration, since the track does not travel with the vehicle.
+    """
+    a_y = -G_ACC * cant - agy
+    h = NX_TRACK // 2
+    for j in range(2):
+        o = NDET * j
+        b = NX + 4 * j
+        for s in range(2):
+            iy = b + 2 * s
+            iz = iy + 1
+            Q = det[o + s]
+            P = det[o + 2 + s]
+            out[iy] = x[iy + h]
+            out[iz] = x[iz + h]
+            out[iy + h] = (-p.k_ry * x[iy] - p.c_ry * x[iy + h] - Q) / p.m_ry + a_y
+            out[iz + h] = (-p.k_rz * x[iz] - p.c_rz * x[iz + h] - (P - p.n0)) / p.m_rz - agz
+
+
+@jit.kernel
 def port_loads(u, KB, CB, Q):
     """The secondary suspension's loads from the car body's motion at the pivot, ``Q -= KB up + CB up_dot``.
 
@@ -503,9 +600,10 @@ def suspension_loads(K, C, q0k, q, qd, kap, Q):
 
 @jit.kernel
 def rhs_into(x, u, prm, mats, det, out, work):
-    """dx/dt of the 24 states into ``out``; returns ``a_lat``. ``mats = (K, C, q0k, inv_mass, KB, CB, KP,
-    CP)``: the suspension matrices of the bogie, the curve's imposed loads, the inverse masses, and the
-    secondary suspension's blocks bogie-to-port (``KB``, ``CB``, 12 x 4) and port rows (``KP``, ``CP``, 4 x 16).
+    """dx/dt of the 24 states (40 on flexible track: :data:`NX_TRACK`) into ``out``; returns ``a_lat``.
+    ``mats = (K, C, q0k, inv_mass, KB, CB, KP, CP)``: the suspension matrices of the bogie, the curve's imposed
+    loads, the inverse masses, and the secondary suspension's blocks bogie-to-port (``KB``, ``CB``, 12 x 4) and
+    port rows (``KP``, ``CP``, 4 x 16).
 
     ``work`` is scratch space of NWORK floats (no allocation per call); ``det`` receives the
     details of both wheelsets (entries 0 and NDET on) when it has 2*NDET entries.
@@ -529,7 +627,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
         inv_2a = 0.5 / p.a
         for j in range(2):
             o = 4 * j
-            yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd = rail_relative(u, j, q[o], qd[o])
+            yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd, _, _ = rails_at(p, u, x, j, q[o], qd[o])
             zk, pk, dzk, dpk = kinematic(p, yL, yR)
             q[o + 1] = zk + 0.5 * (zrL + zrR)
             q[o + 2] = pk + (zrL - zrR) * inv_2a
@@ -545,12 +643,16 @@ def rhs_into(x, u, prm, mats, det, out, work):
         Q[8] += bump_stop(p, q[8], u)
     Q[8] += p.m_t * a_lat
     Q[9] -= p.m_t * (a_ver - G_ACC)
+    flexible = p.track != 0
+    dd = det
+    if flexible and det.shape[0] < 2 * NDET:
+        dd = np.empty(2 * NDET)     # the track masses need the per-wheel forces
     for j in range(2):
         o = 4 * j
-        yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd = rail_relative(u, j, q[o], qd[o])
+        yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd, vrL, vrR = rails_at(p, u, x, j, q[o], qd[o])
         Fy, Fz, Mx, Mz = wheelset_loads(p, q[o], q[o + 1], q[o + 2], q[o + 3], qd[o], qd[o + 1], qd[o + 2],
                                         qd[o + 3], Q[o + 1], Q[o + 2], V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
-                                        ydL, ydR, zrLd, zrRd, det, NDET * j)
+                                        ydL, ydR, zrLd, zrRd, vrL, vrR, dd, NDET * j)
         Q[o] += Fy
         Q[o + 1] += Fz
         Q[o + 2] += Mx
@@ -563,6 +665,8 @@ def rhs_into(x, u, prm, mats, det, out, work):
             o = 4 * j
             out[12 + o + 1] = kin[2 * j] * out[12 + o]
             out[12 + o + 2] = kin[2 * j + 1] * out[12 + o]
+    if flexible:
+        track_mass_rates(p, x, dd, cant, agy, agz, out)
     return a_lat
 
 
@@ -570,7 +674,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
 def details(x, u, prm, mats):
     """The per-wheelset details of :func:`wheelset_loads` (2*NDET entries) followed by ``a_lat`` and the
     frame's lateral acceleration at its centre and above the front and the rear wheelset [m/s^2]."""
-    out = np.empty(24)
+    out = np.empty(len(x))
     det = np.empty(2 * NDET + 4)
     det[2 * NDET] = rhs_into(x, u, prm, mats, det, out, _fast.scratch(NWORK))
     l1 = prm[0].l1
@@ -582,9 +686,9 @@ def details(x, u, prm, mats):
 
 @jit.kernel
 def outputs_kernel(x, u, prm, mats):
-    """The 45 outputs in ``Bogie12.OUTPUTS`` order."""
+    """The NOUT outputs in ``Bogie12.OUTPUTS`` order."""
     det = details(x, u, prm, mats)
-    y = np.empty(45)
+    y = np.empty(NOUT)
     n = NDET
     Q1L, Q1R, P1L, P1R = det[0], det[1], det[2], det[3]
     Q2L, Q2R, P2L, P2R = det[n], det[n + 1], det[n + 2], det[n + 3]
@@ -608,6 +712,8 @@ def outputs_kernel(x, u, prm, mats):
     y[34], y[35], y[36] = det[2 * n + 1], det[2 * n + 2], det[2 * n + 3]
     y[37], y[38], y[39], y[40] = det[15], det[16], det[n + 15], det[n + 16]
     port_forces(x, u, prm[0], mats[6], mats[7], y, 41)
+    for i in range(NOUT - NOUT_BASE):
+        y[NOUT_BASE + i] = x[NX + i] if prm[0].track != 0 else 0.0
     return y
 
 
@@ -631,6 +737,9 @@ class Bogie12(_fast.CompiledKernels, Model):
     saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"linear"``
     geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``
     yaw_curvature : ``"corrected"`` (default), ``"paper"``
+    car_body_load : ``"wheelsets"`` (default), ``"port"``
+    track : ``"rigid"`` (default), ``"flexible"``: a moving track mass per rail under each wheel
+    (:func:`track_mass_rates`); the instance then has 40 states, the 24 and :data:`TRACK_STATES` after them
 
     Notes
     -----
@@ -712,6 +821,7 @@ class Bogie12(_fast.CompiledKernels, Model):
                                 "C-15), or through the port, the secondary suspension to a moving car body (the "
                                 "CarBody FMU; W_ext then only preloads the wheels)",
                ("wheelsets", "port"), "wheelsets"),
+        TRACK_OPTION,
     )
 
     #: Beyond these the bogie has left the rails (|y| of 50 mm is past the flange on any
@@ -721,11 +831,13 @@ class Bogie12(_fast.CompiledKernels, Model):
         **{n: 0.2 for n in ("phi1", "phi2", "phit", "psi1", "psi2", "psit")},
         **{f"{n}_dot": 5.0 for n in ("y1", "y2", "yt", "z1", "z2", "zt")},
         **{f"{n}_dot": 20.0 for n in ("phi1", "phi2", "phit", "psi1", "psi2", "psit")},
+        **TRACK_STATE_LIMITS,   # the states of the flexible track (TRACK_STATES), when the option adds them
     }
 
     # ------------------------------------------------------------------ setup
     def setup(self) -> None:
         p = self.params
+        flexible = self._setup_track()
         need = ("m_w", "m_t", "I_wx", "I_wy", "I_wz", "I_tx", "I_tz", "r0", "a", "lam", "b1", "b2", "b3",
                 "L1", "L2", "h", "h_T", "K_px", "K_py", "K_pz", "C_px", "C_py", "C_pz", "K_sx", "K_sy",
                 "K_sz", "C_sx", "C_sy", "C_sz", "f11", "f12", "f22", "f33", "W_ext", "mu", "R", "phi_se",
@@ -804,11 +916,27 @@ class Bogie12(_fast.CompiledKernels, Model):
             h_wext=self.h_Wext if on_wheelsets else 0.0, m_load=self.m_load if on_wheelsets else v["m_w"],
             m_t=self.m_t, f11=v["f11"], f12=v["f12"], f22=v["f22"],
             f33=v["f33"], mu=v["mu"], i_wy=v["I_wy"], k_c=v["k_c"], c_c=v["c_c"], l1=v["L1"], d_bs=v["d_bs"],
-            k_bs=0.0 if on_wheelsets else v["k_bs"],
+            k_bs=0.0 if on_wheelsets else v["k_bs"], track=int(flexible),
+            **{k: (p[k] if flexible else 0.0) for k in TRACK_FIELDS},
             normal=("penalty", "constrained", "paper").index(self._normal),
             sat=saturation_code(self.SATURATION_LAW_OF_OPTION[self._sat_mode])))
         self._set_kernel_args(RECORD, self._row, self.K, self.C, self._q0_per_kappa, self._inv_mass,
                               K16[:12, 12:], C16[:12, 12:], K16[12:, :], C16[12:, :])
+
+    def _setup_track(self) -> bool:
+        """The track option: on flexible track the instance's states gain the track masses' (TRACK_STATES) and
+        the set must give their fields (TRACK_FIELDS). Returns True for flexible track."""
+        if self.options["track"] != "flexible":
+            return False
+        missing = [k for k in TRACK_FIELDS if k not in self.params]
+        if missing:
+            raise ParameterError(f"model {self.name!r}: track = 'flexible' needs the moving track masses' "
+                                 f"{', '.join(missing)}, which set {self.params.name!r} lacks; add them (e.g. "
+                                 f"railfmu.parameters.track_zhai2004.fields()) or use track = 'rigid'")
+        self.STATES = type(self).STATES + TRACK_STATES
+        self.DEFAULT_STEP = FLEXIBLE_TRACK_STEP
+        self._limits = np.concatenate([self._limits, [self.STATE_LIMITS[v.name] for v in TRACK_STATES]])
+        return True
 
     def _elements(self) -> list[Element]:
         v = self._v
@@ -905,7 +1033,7 @@ class Bogie12(_fast.CompiledKernels, Model):
         else:
             det = jit.python(details)(x.tolist(), np.asarray(u, dtype=float).tolist(), *self._py_args)
         q = x[:12]
-        Qsec = -(self.K_sec @ q) - (self.C_sec @ x[12:])
+        Qsec = -(self.K_sec @ q) - (self.C_sec @ x[12:24])
         out = {"Fy_secondary": float(Qsec[8]), "Fz_secondary": float(Qsec[9])}
         for ws, o in ((1, 0), (2, NDET)):
             out[f"Fy_contact_{ws}"] = float(det[o] + det[o + 1])

@@ -34,6 +34,7 @@ from . import _fast
 from ._fast import scratch
 from .base import Model, Var
 from .bogie12 import FRAME_TRAVEL_UNDER_CAR_BODY, NU_BASE, NU_IRR, NU_PORT, NU_TRACK, NWORK as BOGIE_NWORK, Bogie12
+from .bogie12 import NX_TRACK, TRACK_STATES
 from .bogie12 import outputs_kernel as bogie_outputs
 from .bogie12 import port_forces
 from .bogie12 import rhs_into as bogie_rhs_into
@@ -93,27 +94,34 @@ def _bogie_inputs(u, j, xc, pc, ub):
 
 
 @jit.kernel
+def bogie_states(pb):
+    """States of one bogie in the kernels' vector: 24, or 40 on flexible track (its track masses')."""
+    return NX_B + NX_TRACK if pb[0].track != 0 else NX_B
+
+
+@jit.kernel
 def rhs_into(x, u, prm, mats, det, out, work):
-    """dx/dt of the 58 states into ``out``. ``prm = (bogie record, car-body record)``, ``mats = (the bogie's
-    matrices, the car body's)``."""
+    """dx/dt of the 58 states (90 on flexible track) into ``out``. ``prm = (bogie record, car-body record)``,
+    ``mats = (the bogie's matrices, the car body's)``."""
     pb = prm[0]
     pc = prm[1][0]
     mb = mats[0]
+    nxb = bogie_states(pb)
     xc = scratch(NX_C)
     for i in range(NX_C):
         xc[i] = x[i]
     ub = scratch(NU_B)
-    xb = scratch(NX_B)
-    ob = scratch(NX_B)
+    xb = scratch(NX_B + NX_TRACK)
+    ob = scratch(NX_B + NX_TRACK)
     bw = scratch(BOGIE_NWORK)
     f = scratch(8)
     for j in range(2):
         _bogie_inputs(u, j, xc, pc, ub)
-        o = NX_C + NX_B * j
-        for i in range(NX_B):
+        o = NX_C + nxb * j
+        for i in range(nxb):
             xb[i] = x[o + i]
         bogie_rhs_into(xb, ub, pb, mb, det, ob, bw)
-        for i in range(NX_B):
+        for i in range(nxb):
             out[o + i] = ob[i]
         port_forces(xb, ub, pb[0], mb[6], mb[7], f, 4 * j)
     for i in range(5):
@@ -133,16 +141,17 @@ def outputs_kernel(x, u, prm, mats):
     for i in range(NX_C):
         xc[i] = x[i]
     ub = np.empty(NU_B)
-    xb = np.empty(NX_B)
+    nxb = bogie_states(pb)
+    xb = np.empty(nxb)
     for j in range(2):
         _bogie_inputs(u, j, xc, pc, ub)
-        for i in range(NX_B):
-            xb[i] = x[NX_C + NX_B * j + i]
+        for i in range(nxb):
+            xb[i] = x[NX_C + nxb * j + i]
         yb = bogie_outputs(xb, ub, pb, mb)
         for i in range(BOGIE_NOUT):
             y[BOGIE_NOUT * j + i] = yb[i]
         pivot_motion(xc, u[1], pc, j, y, 2 * BOGIE_NOUT + 8 * j)
-    acc = np.empty(NX_C + 2 * NX_B)
+    acc = np.empty(len(x))
     rhs_into(x, u, prm, mats, np.empty(0), acc, np.empty(NWORK))
     floor_accelerations(xc, acc, 5, pc, y, 2 * BOGIE_NOUT + 16)
     return y
@@ -166,8 +175,9 @@ class Vehicle(_fast.CompiledKernels, Model):
     carbody : ParameterSet or str
         The car body's set (default :attr:`CarBody.default_parameter_set`).
     **options
-        Bogie12's options (``normal_contact``, ``saturation``, ``geometry``, ``yaw_curvature``);
-        ``car_body_load`` is ``"port"``.
+        Bogie12's options (``normal_contact``, ``saturation``, ``geometry``, ``yaw_curvature``, ``track``);
+        ``car_body_load`` is ``"port"``. On ``track = "flexible"`` both bogies' track masses (Bogie12's
+        ``TRACK_STATES``, prefixed) follow the 58 states: their 16 positions, then their 16 rates.
     """
 
     name: ClassVar[str] = "vehicle"
@@ -192,7 +202,8 @@ class Vehicle(_fast.CompiledKernels, Model):
     #: Bogie12's limits under a car body (its frames' lateral travel FRAME_TRAVEL_UNDER_CAR_BODY) and CarBody's.
     STATE_LIMITS: ClassVar[Mapping[str, float]] = {
         **CarBody.STATE_LIMITS, **{f"{s}_{k}": (FRAME_TRAVEL_UNDER_CAR_BODY if k == "yt" else v)
-                                   for s in ("front", "rear") for k, v in Bogie12.STATE_LIMITS.items()}}
+                                   for s in ("front", "rear")
+                                   for k, v in Bogie12.STATE_LIMITS.items()}}
 
     def __init__(self, params: ParameterSet | str | None = None, carbody: ParameterSet | str | None = None,
                  **options: str):
@@ -217,13 +228,29 @@ class Vehicle(_fast.CompiledKernels, Model):
         self._py_args = (((b._row,), (c._row,)), (b._py_args[1], c._py_args[1]))
         self._fast = ((b._fast[0], c._fast[0]), (b._fast[1], c._fast[1])) if b._fast is not None else None
         # state order: the kernels keep [car body q, qd][front x][rear x]; STATES lists positions first
-        self._perm = np.array(list(range(5)) + list(range(10, 22)) + list(range(34, 46)) + list(range(5, 10))
-                              + list(range(22, 34)) + list(range(46, 58)))
+        nxb = NX_B + (NX_TRACK if self.options["track"] == "flexible" else 0)
+        f, r = NX_C, NX_C + nxb
+        perm = (list(range(5)) + list(range(f, f + 12)) + list(range(r, r + 12)) + list(range(5, 10))
+                + list(range(f + 12, f + 24)) + list(range(r + 12, r + 24)))
+        if nxb > NX_B:
+            # on flexible track the bogies' track masses follow: both bogies' positions, then their rates
+            h = NX_TRACK // 2
+            perm += (list(range(f + NX_B, f + NX_B + h)) + list(range(r + NX_B, r + NX_B + h))
+                     + list(range(f + NX_B + h, f + nxb)) + list(range(r + NX_B + h, r + nxb)))
+            h_states = len(TRACK_STATES) // 2
+            self.STATES = type(self).STATES + tuple(
+                _prefixed("front", TRACK_STATES[:h_states], "front bogie")
+                + _prefixed("rear", TRACK_STATES[:h_states], "rear bogie")
+                + _prefixed("front", TRACK_STATES[h_states:], "front bogie")
+                + _prefixed("rear", TRACK_STATES[h_states:], "rear bogie"))
+            self._limits = np.array([self.STATE_LIMITS.get(v.name, np.inf) for v in self.STATES])
+            self.DEFAULT_STEP = self.bogie.DEFAULT_STEP      # the flexible track's step
+        self._perm = np.array(perm)
 
     # the public state vector lists all positions first (q, then dq/dt, like every model); the kernels keep
     # each body's states together
     def _to_kernel(self, x: np.ndarray) -> np.ndarray:
-        k = np.empty(58)
+        k = np.empty(len(self._perm))
         k[self._perm] = x
         return k
 

@@ -11,6 +11,7 @@ All values SI.
 """
 from __future__ import annotations
 
+from . import track_zhai2004
 from .base import P, ParameterSet
 
 T1 = "Cheng 2012, Table I"
@@ -93,6 +94,7 @@ def cheng2012() -> ParameterSet:
           "assumption: 1 mm perturbation, model_spec.md 1.10"),
         P("QP_limit", 0.8, "1", "Q/P threshold drawn as the safe/dangerous boundary", "(0, 10]",
           "assumption: JNR/Matsuo-type limit, model_spec.md 1.9"),
+        *track_zhai2004.fields(),
     ]
     return ParameterSet.from_fields(
         "cheng2012", "Cheng, Chen & Yang (2012) 12-DOF high-speed bogie",

@@ -67,9 +67,11 @@ def test_declares_states_inputs_outputs_options_with_units():
     assert all(v.unit for v in m.STATES + m.INPUTS + m.OUTPUTS)
     assert {o.name: o.default for o in m.OPTIONS} == {
         "normal_contact": "penalty", "saturation": "per_wheel", "geometry": "G1", "yaw_curvature": "corrected",
-        "car_body_load": "wheelsets"}
-    assert [(v.name, v.unit) for v in m.OUTPUTS[-4:]] == [("body_Fy", "N"), ("body_Fz", "N"), ("body_Mx", "N.m"),
-                                                          ("body_Mz", "N.m")]
+        "car_body_load": "wheelsets", "track": "rigid"}
+    assert [(v.name, v.unit) for v in m.OUTPUTS[41:45]] == [("body_Fy", "N"), ("body_Fz", "N"), ("body_Mx", "N.m"),
+                                                           ("body_Mz", "N.m")]
+    # the flexible track's rail deflections follow, 0 on rigid track
+    assert [v.name for v in m.OUTPUTS[45:]] == [f"rail_{k}_{w}" for w in ("L1", "R1", "L2", "R2") for k in "yz"]
     assert len(m.outputs(0.0, m.initial_state(), u)) == len(m.OUTPUTS)
 
 
