@@ -40,6 +40,13 @@ roll rate in the lateral creepage's ``r*phid`` term. The lateral creepage itself
 ``(yd - V psi)/V``: written relative to a rail at ``y_a`` heading ``y_a'``, ``(yd - V y_a')/V -
 (psi - y_a')`` is the same quantity, since the rails stand still.
 
+Flexible track (option ``track = "flexible"``, docs/track.md): under each wheel a moving track mass per
+rail, laterally and vertically, on the track's stiffness and damping (:func:`track_mass_rates`, 16 more
+states after the 24). The contact then acts between the wheel and the displaced rail (:func:`rails_at`: the
+shift relative to the rail falls by its lateral deflection, its height rises by its vertical one, the lateral
+creepage is relative to the rail's lateral velocity), and each track mass takes the opposite of its wheel's
+lateral and vertical contact force. Off (the default), nothing of it is computed.
+
 Departures from the spec's first-order text, each exact where the spec is
 linearised and equal to it to first order: creep-force and spin-moment
 directions use ``cos``/``sin`` of the contact-plane angle ``delta + phi``

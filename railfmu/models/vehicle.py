@@ -18,7 +18,8 @@ the front bogie is ``l_c`` ahead of the centre and the rear one ``l_c`` behind, 
 three TrackCurvature instances give them; :func:`track_inputs` makes these inputs from a layout), and the
 track irregularity at the four wheelsets (Bogie12's inputs, prefixed). Given only the first five inputs,
 the bogies take the centre's curvature and cant and perfect track. Outputs: both bogies' outputs
-(prefixed) and the car body's.
+(prefixed) and the car body's. On flexible track (option ``track``) both bogies' track masses follow the 58
+states (Bogie12's ``TRACK_STATES``, prefixed: the 16 positions, then the 16 rates).
 """
 from __future__ import annotations
 

@@ -7,7 +7,8 @@ Table I ("Data of the system parameters").
 Values the paper does not give are set per ``shared/model_spec.md`` section 1.1
 and carry ``assumption: <reason>`` as their source. Table I prints the units of
 f12 and f22 swapped ("N-m^2" and "N"); they are N*m and N*m^2 (spec section 0.3).
-All values SI.
+The six moving-track-mass fields (``m_ry`` ... ``c_rz``, used only with the vehicles' option
+``track = "flexible"``) come from :mod:`railfmu.parameters.track_zhai2004`. All values SI.
 """
 from __future__ import annotations
 

@@ -254,7 +254,7 @@ def test_a_wheelset_thrown_into_the_flange_hits_a_rail_that_gives_way():
     """The front wheelset of the bogie on new S1002/60E1 at 250 km/h, thrown at 0.6 m/s towards the left rail:
     against the rigid rail the penalty contact's impact is MN-level (issue 19), on the flexible track the rail
     gives way by millimetres and the peak falls to a fifth or less. Both with a 50 us step, to which the peaks are
-    converged within 15 % (docs/track.md)."""
+    converged to 1.5 % (100 / 50 / 25 us: 1825 / 1849 / 1862 kN rigid, 213.8 / 216.2 / 216.8 kN flexible)."""
     _, rigid = _thrown_into_the_flange("rigid")
     m, flex = _thrown_into_the_flange("flexible")
     peak_rigid = np.max(np.abs(rigid["Q_L1"]))
