@@ -264,3 +264,13 @@ def test_a_wheelset_thrown_into_the_flange_hits_a_rail_that_gives_way():
     # the rail moves out under the flange force (+y, left) by a millimetre or two, and springs back
     assert 1.0e-3 < np.max(flex["rail_y_L1"]) < 3.0e-3
     assert abs(flex["rail_y_L1"][-1]) < 0.5e-3
+
+
+def test_the_quasi_static_start_sets_only_the_states_an_fmu_declares():
+    """The runner's quasi-static start of a Bogie12 FMU on flexible track gives the 24 declared `<state>_0`
+    (the track masses start undeflected), near the rigid track's: the rails give way by a fraction of a mm."""
+    from railfmu.cosim.initial import quasi_static_state
+    flex = quasi_static_state("Bogie12", {"track": 1}, {"V": kmh(300.0)}, "test")
+    rigid = quasi_static_state("Bogie12", {}, {"V": kmh(300.0)}, "test")
+    assert list(flex) == [f"{n}_0" for n in Bogie12.state_names()]
+    assert 0.0 < abs(flex["y1_0"] - rigid["y1_0"]) < 0.5e-3
