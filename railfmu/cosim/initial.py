@@ -69,7 +69,9 @@ def quasi_static_state(model_name: str, parameters: Mapping[str, Any], inputs: M
     except RailFmuError as e:
         raise ScenarioError(f"{where}: no quasi-static state found at the start ({e}); use initial_state = "
                             f"'given' and a run-in instead") from None
-    return {f"{n}_0": float(v) for n, v in zip(model.state_names(), x)}
+    # the states the FMU declares (an option may add internal ones after them, e.g. Bogie12's flexible
+    # track, whose masses then start undeflected)
+    return {f"{n}_0": float(v) for n, v in zip(type(model).state_names(), x)}
 
 
 def _configured_model(model_name: str, parameters: Mapping[str, Any], where: str):
@@ -167,7 +169,9 @@ def coupled_quasi_static(members: Mapping[str, tuple[str, Mapping[str, Any], Map
     except RailFmuError as e:
         raise ScenarioError(f"{where}: no quasi-static state of {', '.join(members)} found together at the "
                             f"start ({e}); use initial_state = 'given' and a run-in instead") from None
-    return {n: {f"{s}_0": float(v) for s, v in zip(m.state_names(), xi)}
+    # the states each FMU declares (an option may add internal ones after them, e.g. Bogie12's flexible
+    # track, whose masses then start undeflected)
+    return {n: {f"{s}_0": float(v) for s, v in zip(type(m).state_names(), xi)}
             for (n, m), xi in zip(models.items(), group.split(x))}
 
 

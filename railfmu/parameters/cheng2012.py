@@ -7,10 +7,12 @@ Table I ("Data of the system parameters").
 Values the paper does not give are set per ``shared/model_spec.md`` section 1.1
 and carry ``assumption: <reason>`` as their source. Table I prints the units of
 f12 and f22 swapped ("N-m^2" and "N"); they are N*m and N*m^2 (spec section 0.3).
-All values SI.
+The six moving-track-mass fields (``m_ry`` ... ``c_rz``, used only with the vehicles' option
+``track = "flexible"``) come from :mod:`railfmu.parameters.track_zhai2004`. All values SI.
 """
 from __future__ import annotations
 
+from . import track_zhai2004
 from .base import P, ParameterSet
 
 T1 = "Cheng 2012, Table I"
@@ -93,6 +95,7 @@ def cheng2012() -> ParameterSet:
           "assumption: 1 mm perturbation, model_spec.md 1.10"),
         P("QP_limit", 0.8, "1", "Q/P threshold drawn as the safe/dangerous boundary", "(0, 10]",
           "assumption: JNR/Matsuo-type limit, model_spec.md 1.9"),
+        *track_zhai2004.fields(),
     ]
     return ParameterSet.from_fields(
         "cheng2012", "Cheng, Chen & Yang (2012) 12-DOF high-speed bogie",
