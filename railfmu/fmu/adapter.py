@@ -223,15 +223,21 @@ class ModelSlave(Fmi2Slave):
         self._by_name = {s.name: s for s in self.specs}
         self._values: dict[str, Any] = {s.name: s.start for s in self.specs if s.causality == "parameter"}
         self._explicit: set[str] = set()                    # fields set by the importer
-        self._u_explicit: set[int] = set()                  # inputs set by the importer
         self._active: dict[str, Any] = dict(self._values)   # values the current model was built with
         self._active_explicit: set[str] = set()
         self._nx = len(self.model.STATES)
-        self._u = [float(s.start) for s in self.specs if s.kind is Kind.INPUT]
         self._input_specs = [s for s in self.specs if s.kind is Kind.INPUT]
         self._output_specs = [s for s in self.specs if s.kind is Kind.OUTPUT]
-        self._x = np.zeros(self._nx)
-        self._y = [math.nan] * len(self.model.OUTPUTS)
+        nu, nx, ny = len(self._input_specs), self._nx, len(self.model.OUTPUTS)
+        # inputs, states, outputs and the inputs' "set by the importer" flags in one buffer that the
+        # native layer reads and writes directly (native_layout): only ever assigned in place
+        self._buf = np.zeros(2 * nu + nx + ny)
+        self._u = self._buf[:nu]
+        self._x = self._buf[nu:nu + nx]
+        self._y = self._buf[nu + nx:nu + nx + ny]
+        self._u_set = self._buf[nu + nx + ny:]
+        self._u[:] = [float(s.start) for s in self._input_specs]
+        self._y[:] = math.nan
         self._t0 = 0.0
         self._t = 0.0
         self._mode = Mode.INSTANTIATED
@@ -350,7 +356,7 @@ class ModelSlave(Fmi2Slave):
 
     def _set_input(self, i: int, name: str, value: float) -> None:
         self._u[i] = float(value)
-        self._u_explicit.add(i)
+        self._u_set[i] = 1.0
         self._preview_dirty = True
 
     # ------------------------------------------------------------------ configuration
@@ -403,10 +409,10 @@ class ModelSlave(Fmi2Slave):
         self._active = dict(self._values)
         self._active_explicit = set(self._explicit)
         if self._mode is not Mode.STEP:
-            self._x = np.array(x0, dtype=float)
+            self._x[:] = x0
             u0 = model.default_inputs()   # inputs never set start at the selected set's defaults
             for i in range(len(self._u)):
-                if i not in self._u_explicit:
+                if not self._u_set[i]:
                     self._u[i] = float(u0[i])
         return None
 
@@ -436,8 +442,8 @@ class ModelSlave(Fmi2Slave):
             return RK4(h)
         return Scipy(SOLVERS[k], rtol=rtol, atol=atol, max_step=h)
 
-    def _compute_outputs(self, t: float, x: np.ndarray, u: list[float]) -> list[float]:
-        return np.asarray(self.model.outputs(t, x, np.asarray(u, dtype=float)), dtype=float).tolist()
+    def _compute_outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return np.asarray(self.model.outputs(t, x, np.array(u, dtype=float)), dtype=float)
 
     # ------------------------------------------------------------------ getters
     def _preview(self) -> None:
@@ -445,19 +451,19 @@ class ModelSlave(Fmi2Slave):
         if not self._preview_dirty:
             return
         self._preview_dirty = False
-        saved = (self.model, self._integrator, dict(self._active), self._x)
+        saved = (self.model, self._integrator, dict(self._active))
         saved_explicit = set(self._active_explicit)
         err = self._configure()
         if err is None:
             try:
-                self._y = self._compute_outputs(self._t, self._x, self._u)
+                self._y[:] = self._compute_outputs(self._t, self._x, self._u)
             except Exception:  # noqa: BLE001 - reported when initialisation ends
-                self._y = [math.nan] * len(self._y)
+                self._y[:] = math.nan
         else:
-            self.model, self._integrator, self._active, self._x = saved
+            self.model, self._integrator, self._active = saved
             self._active_explicit = saved_explicit
-            self._x = np.full(self._nx, math.nan)
-            self._y = [math.nan] * len(self._y)
+            self._x[:] = math.nan
+            self._y[:] = math.nan
 
     def _get_state(self, i: int) -> float:
         if self._mode <= Mode.INIT:
@@ -541,7 +547,7 @@ class ModelSlave(Fmi2Slave):
         try:
             err = self._configure()   # in INIT mode: also sets the initial state
             if err is None:
-                self._y = self._compute_outputs(self._t, self._x, self._u)
+                self._y[:] = self._compute_outputs(self._t, self._x, self._u)
                 bad = [s.name for s in self.specs if s.kind is Kind.OUTPUT and not math.isfinite(self._y[s.index])]
                 if bad:
                     err = f"initial outputs {', '.join(bad)} are not finite at t = {self._t:g} s"
@@ -576,10 +582,12 @@ class ModelSlave(Fmi2Slave):
             return self._fail(f"doStep at currentCommunicationPoint = {t!r} s refused: the FMU is at "
                               f"t = {self._t!r} s; step from the FMU's current time (or restore a saved "
                               "FMU state first)")
-        for s in self._input_specs:
-            if not math.isfinite(self._u[s.index]):
-                return self._fail(f"input {s.name} = {self._u[s.index]!r} {s.unit} at t = {t:g} s is not "
-                                  "finite; step refused")
+        u = self._u.copy()
+        if not math.isfinite(u.sum()):   # a NaN or an infinity (or finite inputs whose sum overflows)
+            for s in self._input_specs:
+                if not math.isfinite(u[s.index]):
+                    return self._fail(f"input {s.name} = {float(u[s.index])!r} {s.unit} at t = {t:g} s is not "
+                                      "finite; step refused")
         if self._tunable_dirty:
             err = self._configure()
             if err is not None:
@@ -591,24 +599,23 @@ class ModelSlave(Fmi2Slave):
                 return self._fail(f"new value of {', '.join(changed)} refused (previous value kept): {err}")
             self._tunable_dirty = False
         t1 = t + h
-        u = np.asarray(self._u, dtype=float)
+        model = self.model
         x1 = self._x
         if self._nx:
-            model = self.model
             try:
-                x1 = self._integrator.advance(ModelRhs(model, u=u), t, self._x, t1)
+                x1 = self._integrator.advance(ModelRhs(model, u=u), t, self._x.copy(), t1)
                 model.check_state(t1, x1)
             except RailFmuError as e:
                 return self._discard(f"step from t = {t:g} s to {t1:g} s refused, the FMU stays at "
                                      f"t = {t:g} s: {e}")
-        y = self._compute_outputs(t1, x1, self._u)
-        bad = [] if all(map(math.isfinite, y)) else \
-            [s.name for s in self._output_specs if not math.isfinite(y[s.index])]
-        if bad:
-            return self._discard(f"step from t = {t:g} s to {t1:g} s refused: outputs {', '.join(bad)} are not "
-                                 f"finite; the FMU stays at t = {t:g} s")
-        self._x = np.array(x1, dtype=float)
-        self._y = y
+        y = np.asarray(model.outputs(t1, x1, u), dtype=float)
+        if not math.isfinite(y.sum()):
+            bad = [s.name for s in self._output_specs if not math.isfinite(y[s.index])]
+            if bad:
+                return self._discard(f"step from t = {t:g} s to {t1:g} s refused: outputs {', '.join(bad)} are "
+                                     f"not finite; the FMU stays at t = {t:g} s")
+        self._x[:] = x1
+        self._y[:] = y
         self._t = t1
         return True
 
@@ -618,6 +625,31 @@ class ModelSlave(Fmi2Slave):
         """The mode a restored FMU state put the slave in (INSTANTIATED, INIT, STEP, TERMINATED): the
         native layer's state machine follows it after fmi2SetFMUstate."""
         return self._mode.name
+
+    def native_layout(self) -> tuple[np.ndarray, bytes, bytes, int]:
+        """The values the native layer serves from memory, without calling into Python (nor taking the GIL).
+
+        Returns ``(buffer, get_slots, set_slots, flag_offset)``: the float64 buffer that holds the
+        inputs, states and outputs (this slave only ever assigns it in place, so its address holds for
+        the slave's life); per value reference (int32, native byte order), the slot of the buffer
+        fmi2GetReal reads, and the slot fmi2SetReal writes, -1 for a variable that goes through
+        :meth:`get_real` / :meth:`set_real`. A set also writes 1.0 at ``slot + flag_offset`` (the
+        input was set by the importer). The native layer uses the buffer only where these methods
+        would do nothing but read or write it: getters in stepComplete and terminated (before, outputs
+        are previews computed on demand; in the error state the getters warn), setters of inputs in
+        stepComplete. Parameters, strings, Integers and Booleans always take the methods.
+        """
+        nvr = max(self.vars) + 1 if self.vars else 0
+        get = np.full(nvr, -1, dtype=np.int32)
+        put = np.full(nvr, -1, dtype=np.int32)
+        base = {Kind.INPUT: 0, Kind.STATE: len(self._u), Kind.OUTPUT: len(self._u) + self._nx}
+        for vr, var in self.vars.items():
+            s = self._by_name[var.name]
+            if s.type == "Real" and s.kind in base:
+                get[vr] = base[s.kind] + s.index
+                if s.kind is Kind.INPUT:
+                    put[vr] = s.index
+        return self._buf, get.tobytes(), put.tobytes(), len(self._u) + self._nx + len(self._y)
 
     def runtime_report(self) -> tuple[str, bool]:
         """How this FMU's kernels run, for the native layer's instantiation message: (text, a fault?).
@@ -639,14 +671,14 @@ class ModelSlave(Fmi2Slave):
             "mode": self._mode.name,
             "t": self._t,
             "t0": self._t0,
-            "x": [float(v) for v in self._x],
-            "u": list(self._u),
-            "y": list(self._y),
+            "x": self._x.tolist(),
+            "u": self._u.tolist(),
+            "y": self._y.tolist(),
             "values": dict(self._values),
             "active": dict(self._active),
             "explicit": sorted(self._explicit),
             "active_explicit": sorted(self._active_explicit),
-            "u_explicit": sorted(self._u_explicit),
+            "u_explicit": [i for i in range(len(self._u)) if self._u_set[i]],
             "error": self._error,
             "tunable_dirty": self._tunable_dirty,
         }
@@ -665,6 +697,10 @@ class ModelSlave(Fmi2Slave):
             u = [float(v) for v in state["u"]]
             y = [float(v) for v in state["y"]]
             error, tunable_dirty = state["error"], bool(state["tunable_dirty"])
+            sizes = (len(x), len(u), len(y))
+            if sizes != (len(self._x), len(self._u), len(self._y)) or not u_explicit <= set(range(len(u))):
+                raise ValueError(f"{sizes[0]} states, {sizes[1]} inputs and {sizes[2]} outputs where this FMU has "
+                                 f"{len(self._x)}, {len(self._u)} and {len(self._y)}")
         except (KeyError, TypeError, ValueError) as e:
             return self._fail(f"fmi2SetFMUstate: the state is malformed ({type(e).__name__}: {e}); nothing restored")
         rebuild = active != self._active or active_explicit != self._active_explicit
@@ -678,10 +714,12 @@ class ModelSlave(Fmi2Slave):
                 self._values, self._explicit = saved[1], saved[2]
                 return self._fail(f"fmi2SetFMUstate: the saved parameters no longer build a model: {err}; "
                                   "nothing restored")
-        self._values, self._explicit, self._u_explicit = values, explicit, u_explicit
+        self._values, self._explicit = values, explicit
+        self._u_set[:] = 0.0
+        self._u_set[sorted(u_explicit)] = 1.0
         self._mode = mode
         self._t, self._t0 = t, t0
-        self._x, self._u, self._y = x, u, y
+        self._x[:], self._u[:], self._y[:] = x, u, y
         self._error = error
         self._tunable_dirty = tunable_dirty
         self._preview_dirty = self._mode <= Mode.INIT

@@ -25,6 +25,12 @@
  * - Messages of status warning and above always reach the logger; ok-level messages only when
  *   logging is on.
  * - fmuResourceLocation is decoded as a file URI (percent-encoding, localhost, drive letters).
+ * - fmi2GetReal and fmi2SetReal of the inputs, states and outputs are served from the slave's value
+ *   buffer (slave.native_layout(): a float64 array and, per value reference, its slot) without calling
+ *   into Python and without the GIL, where the slave's methods would only read or write that buffer:
+ *   getters in stepComplete and terminated, setters of inputs in stepComplete. Every other call, and any
+ *   call that names another variable or a bad argument, takes the slave's methods (their checks and
+ *   messages).
  *
  * Only functions of the CPython C API whose signature has been the same from 3.8 to 3.14 are used,
  * resolved by name through function pointers.
@@ -92,6 +98,7 @@ static struct {
     double (*FloatAsDouble)(PyObject *);
     PyObject *(*LongFromLong)(long);
     long (*LongAsLong)(PyObject *);
+    void *(*LongAsVoidPtr)(PyObject *);
     PyObject *(*BoolFromLong)(long);
     int (*IsTrue)(PyObject *);
     PyObject *(*UnicodeDecodeUTF8)(const char *, Py_ssize_t, const char *);
@@ -306,6 +313,7 @@ static int resolve_api(void) {
     NEED(SequenceContains, "PySequence_Contains") NEED(DictNew, "PyDict_New") NEED(DictGetItemString, "PyDict_GetItemString")
     NEED(DictSetItemString, "PyDict_SetItemString") NEED(FloatFromDouble, "PyFloat_FromDouble")
     NEED(FloatAsDouble, "PyFloat_AsDouble") NEED(LongFromLong, "PyLong_FromLong") NEED(LongAsLong, "PyLong_AsLong")
+    NEED(LongAsVoidPtr, "PyLong_AsVoidPtr")
     NEED(BoolFromLong, "PyBool_FromLong") NEED(IsTrue, "PyObject_IsTrue")
     NEED(UnicodeDecodeUTF8, "PyUnicode_DecodeUTF8") NEED(UnicodeDecodeFSDefault, "PyUnicode_DecodeFSDefault")
     NEED(UnicodeAsUTF8AndSize, "PyUnicode_AsUTF8AndSize")
@@ -852,6 +860,11 @@ typedef struct {
     int logging_on, visible;
     char **strings;     /* fmi2GetString results, valid until the next call */
     size_t nstrings;
+    PyObject *values;           /* the slave's value buffer (a numpy array, referenced), or NULL */
+    double *buf;                /* its data */
+    int *get_slot, *set_slot;   /* per value reference: the slot fmi2GetReal reads / fmi2SetReal writes, -1 */
+    size_t nslots;              /* value references in the maps */
+    size_t nbuf, flag_offset;   /* doubles in buf; a set input's flag is at slot + flag_offset */
     int state;                  /* ST_*: where the FMI 2.0 state machine is */
     char last_error[1024];      /* the last error message, for the reason of the error state */
     char error_reason[1200];    /* why the instance is in the error state */
@@ -1081,6 +1094,61 @@ static void drop_cache(Instance *c) {
     }
     if (c->log_queue) py.DecRef(c->log_queue);
     c->log_queue = NULL;
+    if (c->values) py.DecRef(c->values);
+    c->values = NULL;
+    c->buf = NULL;
+    free(c->get_slot); free(c->set_slot);
+    c->get_slot = c->set_slot = NULL;
+    c->nslots = c->nbuf = c->flag_offset = 0;
+}
+
+/* A map of value references to slots (int32 per reference, from bytes), each checked against the buffer's
+ * size n (a slot outside it, or whose flag would be, is -1: that reference takes the slave's methods). */
+static int *slot_map(PyObject *b, size_t *count, size_t n, size_t flag_offset) {
+    char *p = NULL;
+    Py_ssize_t len = 0;
+    if (!b || py.BytesAsStringAndSize(b, &p, &len) < 0 || len % 4) return NULL;
+    size_t k = (size_t)len / 4;
+    int *m = (int *)malloc((k ? k : 1) * sizeof(int));
+    if (!m) return NULL;
+    for (size_t i = 0; i < k; i++) {
+        int v;
+        memcpy(&v, p + 4 * i, 4);
+        m[i] = v >= 0 && (size_t)v < n && (size_t)v + flag_offset < n ? v : -1;
+    }
+    *count = k;
+    return m;
+}
+
+/* The slave's value buffer and maps (slave.native_layout()), GIL held; none if the slave has no layout. */
+static void fill_layout(Instance *c) {
+    PyObject *r = call(c, "native_layout", NULL);
+    PyObject *arr = r ? py.SequenceGetItem(r, 0) : NULL, *g = r ? py.SequenceGetItem(r, 1) : NULL,
+             *s = r ? py.SequenceGetItem(r, 2) : NULL, *f = r ? py.SequenceGetItem(r, 3) : NULL;
+    PyObject *data = arr ? py.GetAttrString(arr, "ctypes") : NULL, *addr = data ? py.GetAttrString(data, "data") : NULL,
+             *size = arr ? py.GetAttrString(arr, "size") : NULL;
+    void *ptr = addr ? py.LongAsVoidPtr(addr) : NULL;
+    long n = size ? py.LongAsLong(size) : -1, off = f ? py.LongAsLong(f) : -1;
+    if (!py.ErrOccurred() && ptr && n >= 0 && off >= 0) {
+        size_t ng = 0, ns = 0;
+        c->get_slot = slot_map(g, &ng, (size_t)n, 0);
+        c->set_slot = slot_map(s, &ns, (size_t)n, (size_t)off);
+        if (c->get_slot && c->set_slot && ng == ns) {
+            c->values = arr;
+            py.IncRef(arr);
+            c->buf = (double *)ptr;
+            c->nslots = ng;
+            c->nbuf = (size_t)n;
+            c->flag_offset = (size_t)off;
+        } else {
+            free(c->get_slot); free(c->set_slot);
+            c->get_slot = c->set_slot = NULL;
+        }
+    }
+    py.ErrClear();
+    PyObject *refs[] = {r, arr, g, s, f, data, addr, size};
+    for (size_t i = 0; i < sizeof refs / sizeof refs[0]; i++)
+        if (refs[i]) py.DecRef(refs[i]);
 }
 
 static void fill_cache(Instance *c) {
@@ -1091,6 +1159,7 @@ static void fill_cache(Instance *c) {
     }
     c->log_queue = py.GetAttrString(c->slave, "log_queue");
     if (!c->log_queue) py.ErrClear();
+    fill_layout(c);
 }
 
 static PyObject *make_slave(Instance *c) {
@@ -1350,7 +1419,30 @@ static PyObject *get_values(Instance *c, const char *fn, const char *method, con
     return r;
 }
 
+/* fmi2GetReal from the value buffer, without Python: 1 if done, 0 if the slave's get_real must answer. */
+static int buffer_get(Instance *c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    if (!c->buf || !(c->state & (ST_STEP_COMPLETE | ST_TERMINATED)) || (nvr > 0 && (!vr || !value))) return 0;
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] >= c->nslots || c->get_slot[vr[i]] < 0) return 0;
+    for (size_t i = 0; i < nvr; i++) value[i] = c->buf[c->get_slot[vr[i]]];
+    return 1;
+}
+
+/* fmi2SetReal of inputs into the value buffer, without Python: 1 if done, 0 if the slave's set_real must. */
+static int buffer_set(Instance *c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    if (!c->buf || c->state != ST_STEP_COMPLETE || (nvr > 0 && (!vr || !value))) return 0;
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] >= c->nslots || c->set_slot[vr[i]] < 0) return 0;
+    for (size_t i = 0; i < nvr; i++) {
+        int k = c->set_slot[vr[i]];
+        c->buf[k] = value[i];
+        c->buf[(size_t)k + c->flag_offset] = 1.0;
+    }
+    return 1;
+}
+
 fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    if (comp && py_ready && buffer_get((Instance *)comp, vr, nvr, value)) return fmi2OK;
     ENTER("fmi2GetReal", ST_GET)
     NEED_VALUES()
     PyObject *r = get_values(c, fname, "get_real", vr, nvr);
@@ -1432,6 +1524,7 @@ static fmi2Status set_values(Instance *c, const char *fn, const char *method, co
 }
 
 fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    if (comp && py_ready && buffer_set((Instance *)comp, vr, nvr, value)) return fmi2OK;
     ENTER("fmi2SetReal", ST_SET)
     NEED_VALUES()
     PyObject *l = py.ListNew((Py_ssize_t)nvr);
