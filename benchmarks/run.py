@@ -457,19 +457,20 @@ def cosim_overhead(fmu_dir: Path, T: float, repeats: int) -> dict:
 
 
 class _FmiCallTimer:
-    """Patch fmpy's FMU2Slave call methods to add up their wall time and count, while the context is open."""
+    """Patch the master's per-step FMI calls (:class:`railfmu.cosim.master._Calls`: fmi2DoStep, fmi2GetReal,
+    fmi2SetReal through ctypes) to add up their wall time and count, while the context is open."""
 
-    METHODS = ("doStep", "getReal", "setReal", "getInteger", "setInteger", "getBoolean", "setBoolean")
+    METHODS = ("step", "get", "set")
 
     def __init__(self):
         self.seconds = 0.0
         self.calls = 0
 
     def __enter__(self):
-        from fmpy.fmi2 import FMU2Slave
-        self._saved = {m: getattr(FMU2Slave, m) for m in self.METHODS}
+        from railfmu.cosim.master import _Calls
+        self._saved = {m: getattr(_Calls, m) for m in self.METHODS}
         for name, fn in self._saved.items():
-            setattr(FMU2Slave, name, self._timed(fn))
+            setattr(_Calls, name, self._timed(fn))
         return self
 
     def _timed(self, fn):
@@ -483,9 +484,9 @@ class _FmiCallTimer:
         return call
 
     def __exit__(self, *exc):
-        from fmpy.fmi2 import FMU2Slave
+        from railfmu.cosim.master import _Calls
         for name, fn in self._saved.items():
-            setattr(FMU2Slave, name, fn)
+            setattr(_Calls, name, fn)
 
 
 def vehicle_cost(fmu_dir: Path, T: float, repeats: int) -> dict:

@@ -746,6 +746,48 @@ def _status(st: Any) -> str:
     return FMU_STATUS[st] if isinstance(st, int) and 0 <= st < len(FMU_STATUS) else str(st)
 
 
+class _Calls:
+    """The per-step FMI calls of one instance (fmi2GetReal of its read values, fmi2SetReal of its connected
+    inputs, fmi2DoStep) straight through ctypes with their arrays made once: fmpy's ``FMU2Slave.getReal`` and
+    ``setReal`` build two ctypes arrays and a list at every call, which costs as much as the FMU's own answer.
+    The same C functions are called; a status above fmi2Warning raises fmpy's ``FMICallException``, as fmpy does.
+    """
+
+    __slots__ = ("_c", "_get", "_set", "_step", "_gvr", "_gval", "_ng", "_svr", "_sval", "_ns")
+
+    def __init__(self, slave, reads: list[int], writes: list[int]):
+        u32, dbl, size = ctypes.c_uint, ctypes.c_double, ctypes.c_size_t
+        dll = slave.dll
+        self._c = slave.component
+        self._get, self._set, self._step = dll["fmi2GetReal"], dll["fmi2SetReal"], dll["fmi2DoStep"]
+        self._get.argtypes = self._set.argtypes = [ctypes.c_void_p, ctypes.POINTER(u32), size, ctypes.POINTER(dbl)]
+        self._step.argtypes = [ctypes.c_void_p, dbl, dbl, ctypes.c_int]
+        for f in (self._get, self._set, self._step):
+            f.restype = ctypes.c_int
+        self._ng, self._ns = len(reads), len(writes)
+        self._gvr, self._gval = (u32 * self._ng)(*reads), (dbl * self._ng)()
+        self._svr, self._sval = (u32 * self._ns)(*writes), (dbl * self._ns)()
+
+    @staticmethod
+    def _check(fn: str, status: int) -> None:
+        if status > 1:
+            from fmpy.fmi1 import FMICallException
+            raise FMICallException(function=fn, status=status)
+
+    def get(self) -> list[float]:
+        """The values of ``reads``."""
+        self._check("fmi2GetReal", self._get(self._c, self._gvr, self._ng, self._gval))
+        return self._gval[:]
+
+    def set(self, values: list[float]) -> None:
+        """Set ``writes`` to ``values``."""
+        self._sval[:] = values
+        self._check("fmi2SetReal", self._set(self._c, self._svr, self._ns, self._sval))
+
+    def step(self, t: float, h: float) -> None:
+        self._check("fmi2DoStep", self._step(self._c, t, h, 1))
+
+
 def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
          progress: Callable[[int, int], None] | None = None,
          should_stop: Callable[[], bool] | None = None, keep_on_stop: bool = False) -> tuple[np.ndarray, dict]:
@@ -758,9 +800,10 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
 
     names = list(insts)
     cache: dict[str, list[float]] = {n: [] for n in names}
+    calls = {n: _Calls(insts[n].slave, p.reals[n], p.feeds[n][0]) for n in names}
 
     def fetch(n: str) -> None:
-        cache[n] = insts[n].slave.getReal(p.reals[n]) if p.reals[n] else []
+        cache[n] = calls[n].get() if p.reals[n] else []
 
     def inputs_now(n: str) -> list[float]:
         return [cache[src][i] for src, i in p.feeds[n][1]]
@@ -810,10 +853,10 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
                             u_new = [a + 0.5 * (a - c) for a, c in zip(u, prev[n])]
                             prev[n] = u
                             u = u_new
-                        insts[n].slave.setReal(p.feeds[n][0], u)
+                        calls[n].set(u)
                 for n in names:
                     cur = n
-                    insts[n].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                    calls[n].step(t, h)
                 for n in names:
                     fetch(n)
             else:
@@ -825,8 +868,8 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
                             u_mid = [0.5 * (a + c) for a, c in zip(u, prev[n])]
                             prev[n] = u
                             u = u_mid
-                        insts[n].slave.setReal(p.feeds[n][0], u)
-                    insts[n].slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                        calls[n].set(u)
+                    calls[n].step(t, h)
                     fetch(n)
         except FMICallException as e:
             end.update(status="failed", failed_at=t,
