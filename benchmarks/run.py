@@ -34,7 +34,10 @@ if str(ROOT) not in sys.path:
 
 #: The speed and memory targets (see benchmarks/README.md).
 TARGET_REALTIME = 100.0      # Bogie12, default accuracy, one core: simulated s per wall s
-TARGET_OVERHEAD = 1.2        # co-simulation wall time / direct integration wall time
+TARGET_OVERHEAD = 1.3        # co-simulation stepping time / direct integration stepping time (issue 20)
+TARGET_FMU_SHARE = 0.90      # Bogie12 FMU stepping throughput under the runner / direct throughput
+TARGET_GET10_US = 0.5        # fmi2GetReal of 10 outputs from a native host [us]
+TARGET_STEP_ABOVE_FLOOR_US = 3.0   # a stateless FMU's doStep above fmpy's own call cost [us]
 TARGET_EFFICIENCY = 0.80     # 2-worker sweep: t1 / (2 t2)
 TARGET_MEM_GROWTH = 0.05     # "flat": RSS growth over the last 90 % of a 100-run sweep, fraction of the peak
 
@@ -212,6 +215,39 @@ def direct_throughput(model_cls, T: float, repeats: int, python: bool = False) -
     simulate(m, min(T, 0.05), x0=x0, integrator=RK4(h))     # warm-up (JIT cache load)
     wall = best_of(lambda: simulate(m, T, x0=x0, integrator=RK4(h)), repeats)
     return {"simulated_s": T, "step_s": h, "wall_s": wall, "realtime_factor": T / wall,
+            "path": "compiled" if m.compiled else "python"}
+
+
+#: Bogie12 direct at the validated accuracy: simulated s per wall s on one core (issue 20).
+TARGET_REALTIME_KERNEL = 250.0
+
+
+def bogie12_profile(T: float, repeats: int) -> dict:
+    """Where Bogie12's direct time goes: the fused RK4 kernel alone over ``T`` s (RK4 at 0.5 ms: 4 right-hand
+    sides per step, 8000 per simulated second, no Python inside), one output evaluation, and the whole
+    ``simulate`` (outputs every 5 ms); the rest of ``simulate`` is its Python per output sample."""
+    from railfmu.integrate import RK4, simulate
+    from railfmu.models.bogie12 import Bogie12
+    m = Bogie12()
+    h = Bogie12.DEFAULT_STEP
+    x0 = m.initial_state({"y1": 1e-3})
+    u = m.default_inputs().reshape(1, -1)
+    n = int(round(T / h))
+    m.rk4_steps(x0, u, 0.0, h, 10)                      # warm-up (JIT cache load)
+    kernel = best_of(lambda: m.rk4_steps(x0, u, 0.0, h, n), repeats)
+    k_out = 2000
+    m.outputs(0.0, x0, u[0])
+    t = time.perf_counter()
+    for _ in range(k_out):
+        m.outputs(0.0, x0, u[0])
+    out_us = (time.perf_counter() - t) / k_out * 1e6
+    simulate(m, min(T, 0.05), x0=x0, integrator=RK4(h))
+    whole = best_of(lambda: simulate(m, T, x0=x0, integrator=RK4(h)), repeats)
+    samples = int(round(T / 5e-3))
+    return {"simulated_s": T, "step_s": h, "rhs_per_simulated_s": 4 / h, "kernel_wall_s": kernel,
+            "kernel_realtime_factor": T / kernel, "rhs_us": kernel / (4 * n) * 1e6, "outputs_us": out_us,
+            "simulate_wall_s": whole, "simulate_realtime_factor": T / whole,
+            "python_per_sample_us": (whole - kernel) / samples * 1e6, "kernel_fraction": kernel / whole,
             "path": "compiled" if m.compiled else "python"}
 
 
@@ -583,6 +619,67 @@ def fmi_call_costs(fmu_dir: Path, n: int = 2000) -> dict:
     return out
 
 
+def fmpy_floor(n: int = 20000) -> dict:
+    """fmpy's own cost of a call [us]: ``FMU2Slave.doStep`` and ``getReal`` of 1 and 10 value references on
+    functions that do nothing (``benchmarks/native/noop_fmi2.c``), put in the place of an FMU's (fmpy 0.3.32
+    keeps its ctypes functions in ``FMU2Slave._functions``)."""
+    import ctypes
+    from fmpy.fmi2 import FMU2Slave
+    from railfmu.fmu.binaries import host_program
+    lib = ctypes.CDLL(str(host_program(ROOT / "benchmarks" / "native" / "noop_fmi2.c", "bench-noop",
+                                       "noop_fmi2" + (".dylib" if sys.platform == "darwin" else ".so"),
+                                       shared=True)))
+    s = FMU2Slave.__new__(FMU2Slave)   # no FMU: only the call path fmpy puts in front of a C function
+    s.component, s.fmiCallLogger, s._functions = None, None, {}
+    for name, args in (("fmi2DoStep", [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]),
+                       ("fmi2GetReal", [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
+                                        ctypes.POINTER(ctypes.c_double)])):
+        f = lib[name]
+        f.argtypes, f.restype = args, ctypes.c_int
+        f.argnames = ["c", "a", "b", "d"]
+        s._functions[name] = f
+    out = {}
+    t = time.perf_counter()
+    for k in range(n):
+        s.doStep(currentCommunicationPoint=k * 0.005, communicationStepSize=0.005)
+    out["doStep_us"] = (time.perf_counter() - t) / n * 1e6
+    for m in (1, 10):
+        vrs = list(range(m))
+        t = time.perf_counter()
+        for _ in range(n):
+            s.getReal(vrs)
+        out[f"getReal_{m}_us"] = (time.perf_counter() - t) / n * 1e6
+    return out
+
+
+def native_call_costs(fmu_dir: Path, n: int = 20000) -> dict:
+    """FMI call costs [us] from railfmu's own native host (``benchmarks/native/fmi_call_host.c``, no Python in
+    the host): fmi2DoStep of the stateless Earthquake FMU, and fmi2GetReal of 10 outputs of Bogie12."""
+    from fmpy import extract, read_model_description
+    from railfmu.fmu.binaries import host_program
+    exe = host_program(ROOT / "benchmarks" / "native" / "fmi_call_host.c", "bench-host", "fmi_call_host", ["-ldl"])
+    out = {}
+    tmp = Path(tempfile.mkdtemp(prefix="railfmu-bench-native-"))
+    try:
+        for name, key in (("Earthquake", "doStep_stateless_us"), ("Bogie12", "getReal_10_outputs_us")):
+            path = fmu_dir / f"{name}.fmu"
+            md = read_model_description(str(path), validate=False)
+            d = Path(extract(str(path), unzipdir=str(tmp / name)))
+            ident = md.coSimulation.modelIdentifier
+            lib = d / "binaries" / ("darwin64" if sys.platform == "darwin" else "linux64") / \
+                (ident + (".dylib" if sys.platform == "darwin" else ".so"))
+            outs = [str(v.valueReference) for v in md.modelVariables if v.causality == "output"][-10:]
+            p = subprocess.run([str(exe), str(lib), (d / "resources").as_uri(), md.guid, str(n), "0.005", *outs],
+                               capture_output=True, text=True, timeout=600)
+            if p.returncode != 0:
+                raise RuntimeError(f"fmi_call_host on {name} failed ({p.returncode}): {p.stderr[-2000:]}")
+            got = dict(line.split() for line in p.stdout.split("\n") if line.strip())
+            out[key] = float(got["doStep_us" if key.startswith("doStep") else "getReal_us"])
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
 # --------------------------------------------------------------------------- subprocess helpers
 _SWEEP_CHILD = r"""
 import json, os, sys, time, tempfile
@@ -734,6 +831,18 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
         rows.append((f"{name} FMU under railfmu runner ({f['comm_step_s'] * 1e3:g} ms comm. step)",
                      f"{f['realtime_factor']:.1f}x real time ({f['realtime_factor_stepping']:.1f}x stepping)",
                      "", "-"))
+        share = f["realtime_factor_stepping"] / d["realtime_factor"]
+        rows.append((f"{name} FMU stepping under the runner / direct throughput", f"{100 * share:.0f} %",
+                     f">= {100 * TARGET_FMU_SHARE:g} %" if name == "Bogie12" else "",
+                     ok(share >= TARGET_FMU_SHARE) if name == "Bogie12" else "-"))
+    bp = r.get("bogie12_profile")
+    if bp:
+        rows.append((f"Bogie12 fused RK4 kernel alone, {bp['path']} ({bp['rhs_per_simulated_s']:.0f} rhs per simulated s)",
+                     f"{bp['kernel_realtime_factor']:.0f}x real time ({bp['rhs_us']:.2f} us per rhs)",
+                     f">= {TARGET_REALTIME_KERNEL:g}x", ok(bp["kernel_realtime_factor"] >= TARGET_REALTIME_KERNEL)))
+        rows.append(("  Bogie12 simulate: kernel share / Python per 5 ms output sample",
+                     f"{100 * bp['kernel_fraction']:.0f} % / {bp['python_per_sample_us']:.0f} us "
+                     f"(outputs {bp['outputs_us']:.1f} us)", "", "-"))
     v = r.get("vs_previous") or {}
     if "error" in v:
         rows.append(("direct throughput against a previous commit", f"not measured ({v['error']})", "", "-"))
@@ -766,8 +875,21 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
                      f"{m['step_us']:.0f} us = {m['fmi_calls_us']:.0f} us in {m['fmi_calls_per_step']:.0f} calls "
                      f"+ {m['master_own_us']:.0f} us master ({100 * m['master_own_fraction']:.0f} %)", "", "-"))
     f = r["fmi_call_costs"]
-    rows.append(("FMI call cost: doStep (stateless FMU) / getReal / setReal",
-                 f"{f['doStep_stateless_us']:.0f} / {f['getReal_1_us']:.0f} / {f['setReal_1_us']:.0f} us", "", "-"))
+    rows.append(("FMI call cost through fmpy: doStep (stateless FMU) / getReal / setReal",
+                 f"{f['doStep_stateless_us']:.1f} / {f['getReal_1_us']:.1f} / {f['setReal_1_us']:.1f} us", "", "-"))
+    fl = r.get("fmpy_floor")
+    if fl:
+        rows.append(("fmpy's ctypes floor (functions that do nothing): doStep / getReal of 1 / of 10",
+                     f"{fl['doStep_us']:.1f} / {fl['getReal_1_us']:.1f} / {fl['getReal_10_us']:.1f} us", "", "-"))
+        above = f["doStep_stateless_us"] - fl["doStep_us"]
+        rows.append(("stateless FMU's doStep above fmpy's floor", f"{above:.1f} us",
+                     f"<= {TARGET_STEP_ABOVE_FLOOR_US:g} us", ok(above <= TARGET_STEP_ABOVE_FLOOR_US)))
+    nc = r.get("native_call_costs")
+    if nc:
+        rows.append(("from railfmu's C host: fmi2GetReal of 10 outputs (Bogie12)", f"{nc['getReal_10_outputs_us']:.2f} us",
+                     f"<= {TARGET_GET10_US:g} us", ok(nc["getReal_10_outputs_us"] <= TARGET_GET10_US)))
+        rows.append(("from railfmu's C host: fmi2DoStep of the stateless FMU", f"{nc['doStep_stateless_us']:.1f} us",
+                     "", "-"))
     s = r["sweep"]
     rows.append((f"sweep of {s['runs']} runs, 1 worker / 2 workers",
                  f"{s['runs_per_s_1']:.2f} / {s['runs_per_s_2']:.2f} runs/s", "", "-"))
@@ -842,6 +964,7 @@ def main(argv=None) -> int:
             "Bogie12_fmu": fmu_throughput(scen["bogie_alone"], fmu_dir, size["repeats"]),
             "RollerRig_fmu": fmu_throughput(scen["rig_alone"], fmu_dir, size["repeats"]),
         }
+        res["bogie12_profile"] = bogie12_profile(size["direct"], size["repeats"])
         print("  irregular against perfect track ...", file=sys.stderr)
         res["irregularity"] = irregularity_cost(size["direct"], size["repeats"])
         print("  standard-profile table against the cone ...", file=sys.stderr)
@@ -861,6 +984,8 @@ def main(argv=None) -> int:
         res["vehicle"] = vehicle_cost(fmu_dir, size["cosim"], size["repeats"])
         res["master_time_split"] = master_time_split(fmu_dir, size["cosim"], size["repeats"])
         res["fmi_call_costs"] = fmi_call_costs(fmu_dir)
+        res["fmpy_floor"] = fmpy_floor()
+        res["native_call_costs"] = native_call_costs(fmu_dir)
         print("  sweep scaling ...", file=sys.stderr)
         res["sweep"] = sweep_scaling(scen["sweep_speed"], fmu_dir)
         print("  memory ...", file=sys.stderr)

@@ -232,18 +232,28 @@ def doctor_host() -> Path:
     """The doctor host for this machine, a native program that loads an FMU's binary as a non-Python host
     would (``railfmu doctor``); compiled with ziglang once per source hash, then cached beside the libraries."""
     target, name, flags = _host_target()
-    h = hashlib.sha256(DOCTOR_SOURCE.read_bytes() + source_key().encode() + target.encode()).hexdigest()[:16]
-    dest = cache_dir() / f"doctor-{h}" / name
+    return host_program(DOCTOR_SOURCE, "doctor", name, flags)
+
+
+def host_program(source: Path, tag: str, name: str, flags: list[str] | None = None, shared: bool = False) -> Path:
+    """A program (or, ``shared``, a library) for this machine compiled from ``source`` with the FMI 2.0 headers,
+    once per source hash, and cached as ``<cache>/<tag>-<hash>/<name>`` (the doctor host; the benchmarks'
+    native hosts)."""
+    target = _host_target()[0]
+    flags = list(flags or []) + (["-shared", "-fPIC"] if shared else [])
+    h = hashlib.sha256(Path(source).read_bytes() + source_key().encode() + target.encode()
+                       + " ".join(flags).encode()).hexdigest()[:16]
+    dest = cache_dir() / f"{tag}-{h}" / name
     if dest.is_file():
         return dest
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="railfmu_cc_", dir=dest.parent) as td:
         out = Path(td) / name
         cmd = _zig() + ["cc", "-target", target, "-O2", "-Wall", "-Werror", f"-I{fmi_headers()}", "-o", str(out),
-                        str(DOCTOR_SOURCE), *flags]
+                        str(source), *flags]
         p = subprocess.run(cmd, capture_output=True, text=True)
         if p.returncode != 0 or not out.is_file():
-            raise RailFmuError(f"compiling the doctor host failed ({' '.join(cmd)}):\n{p.stderr[-3000:]}")
+            raise RailFmuError(f"compiling {Path(source).name} failed ({' '.join(cmd)}):\n{p.stderr[-3000:]}")
         os.replace(out, dest)
     return dest
 
@@ -253,5 +263,6 @@ def native_libraries() -> dict[str, Path]:
     return {p: native_library(p) for p in PLATFORMS}
 
 
-__all__ = ["PLATFORMS", "SOURCE", "adhoc_sign", "cache_dir", "doctor_host", "fat_macho", "native_libraries", "native_library",
+__all__ = ["PLATFORMS", "SOURCE", "adhoc_sign", "cache_dir", "doctor_host", "fat_macho", "host_program",
+           "native_libraries", "native_library",
            "python_record"]
