@@ -215,99 +215,152 @@ def failed_summary(sc: Scenario, job: Job, message: str) -> dict:
             "metric_units": {}, "persisted": False}
 
 
-def _worker_main(job: Job, conn) -> None:
-    """One run in a worker process; the summary (or the reason it has none) goes back through ``conn``."""
+def _run_one(job: Job, stop: StopFlag) -> tuple[str, Any]:
+    """One run in a worker: ``("ok", summary)`` or ``("error", why it has none)``."""
     from .master import Interrupted
+    try:
+        return "ok", run_job(job, should_stop=stop)
+    except Interrupted:
+        return "error", "stopped by SIGTERM before the run finished; nothing of it was kept"
+    except RailFmuError as e:
+        return "error", str(e)
+    except Exception as e:  # a bug: keep its type and text for the sweep's summary
+        return "error", f"{type(e).__name__}: {e}"
+
+
+def _worker_loop(conn) -> None:
+    """A worker that lives for many runs: it runs the jobs that come through ``conn`` one after another (each
+    run with FMU instances of its own, as :func:`run_job` makes them) and sends back each run's message. It
+    ends on None, on a closed pipe, after a run that SIGTERM stopped, or at once on a SIGTERM between runs."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)    # Ctrl-C reaches the whole process group: the parent decides
     stop = StopFlag()      # the parent's SIGTERM ends the run at its next step, so its temporary files go too
+    busy = [False]
 
     def on_term(signum, frame):
         stop.signum = signum
+        if not busy[0]:
+            os._exit(0)    # waiting for a job: nothing to end cleanly
     signal.signal(signal.SIGTERM, on_term)
-    try:
-        msg = ("ok", run_job(job, should_stop=stop))
-    except Interrupted:
-        msg = ("error", "stopped by SIGTERM before the run finished; nothing of it was kept")
-    except RailFmuError as e:
-        msg = ("error", str(e))
-    except Exception as e:  # a bug: keep its type and text for the sweep's summary
-        msg = ("error", f"{type(e).__name__}: {e}")
-    conn.send(msg)
+    while stop.signum is None:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        busy[0] = True
+        msg = _run_one(job, stop)
+        busy[0] = False
+        try:
+            conn.send(msg)
+        except (BrokenPipeError, OSError):
+            return
     conn.close()
 
 
 def _run_local_pool(todo: Iterable[Job], first: Job, workers: int, stop: StopFlag, got: Callable[[dict], None],
                     failed: Callable[[Job, str], None],
                     stamp_before: Callable[[str], tuple | None] = lambda run_id: None) -> None:
-    """At most ``workers`` runs at once, each in a fresh process from the forkserver.
+    """At most ``workers`` runs at once, in worker processes forked from the forkserver that live for many runs.
 
-    A process per run costs a fork (the server has the heavy modules imported already) and isolates the runs:
-    a worker that dies (killed, out of memory, a crash in native code) fails its own run only.
+    A worker gets its next job as soon as it has sent the last one's result, so the fork and the warm-up of a
+    process (page faults after the fork, first calls) are paid once per worker, not per run. A worker that dies
+    (killed, out of memory, a crash in native code) fails only the run it had, and another worker takes its
+    place for the jobs left.
     """
     from multiprocessing.connection import wait
 
     ctx = _pool_context()
     pending = iter(todo)
     more = True
-    running: dict[Any, dict] = {}     # process sentinel -> {proc, conn, job, msg}
+    pool: dict[Any, dict] = {}     # process sentinel -> {proc, conn, job (None: idle)}
     preload_dir = None
+
+    def start_worker() -> dict | None:
+        here, there = ctx.Pipe(duplex=True)
+        proc = ctx.Process(target=_worker_loop, args=(there,), name="railfmu-sweep-worker")
+        try:
+            proc.start()
+        except (EOFError, OSError):
+            here.close()
+            there.close()
+            if stop():     # the signal reached the server while it was starting: a stop, not a fault
+                return None
+            raise
+        there.close()
+        st = pool[proc.sentinel] = {"proc": proc, "conn": here, "job": None}
+        return st
+
+    def report(job: Job, msg) -> None:
+        if msg[0] == "ok":
+            got(msg[1])
+        else:
+            failed(job, msg[1])
+
     try:
         preload_dir = _announce_preload(first)
-        while more or running:
+        while True:
             if stop():
                 return
-            while more and len(running) < workers:
+            idle = [st for st in pool.values() if st["job"] is None]
+            while more and (idle or len(pool) < workers):
                 job = next(pending, None)
                 if job is None:
                     more = False
                     break
-                r, w = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_worker_main, args=(job, w), name=f"railfmu-{job.run_id}")
+                st = idle.pop() if idle else start_worker()
+                if st is None:
+                    return
+                st["job"] = job
                 try:
-                    proc.start()
-                except (EOFError, OSError):
-                    w.close()
-                    r.close()
-                    if stop():     # the signal reached the server while it was starting: a stop, not a fault
-                        return
-                    raise
-                w.close()
-                running[proc.sentinel] = {"proc": proc, "conn": r, "job": job, "msg": None}
-            conns = {st["conn"]: key for key, st in running.items() if st["msg"] is None}
-            for obj in wait(list(running) + list(conns), timeout=0.2):
+                    st["conn"].send(job)
+                except (BrokenPipeError, OSError):
+                    pass           # the worker is dead: its sentinel reports it below, with this job
+            if not more and all(st["job"] is None for st in pool.values()):
+                break
+            conns = {st["conn"]: key for key, st in pool.items() if st["job"] is not None}
+            for obj in wait(list(pool) + list(conns), timeout=0.2):
                 if obj in conns:
-                    st = running[conns[obj]]
+                    st = pool[conns[obj]]
                     try:
-                        st["msg"] = obj.recv()
+                        msg = obj.recv()
                     except (EOFError, OSError):
-                        st["msg"] = ("dead", None)
-                    continue
-            for key in [k for k, st in running.items() if not st["proc"].is_alive()]:
-                st = running.pop(key)
+                        continue   # it died: its sentinel says so
+                    job, st["job"] = st["job"], None
+                    report(job, msg)
+            for key in [k for k, st in pool.items() if not st["proc"].is_alive()]:
+                st = pool.pop(key)
                 st["proc"].join()
-                msg = st["msg"]
-                if msg is None or msg[0] == "dead":
+                job = st["job"]
+                if job is not None:
                     try:
                         msg = st["conn"].recv() if st["conn"].poll() else None
                     except (EOFError, OSError):
                         msg = None
+                    if msg is not None:
+                        report(job, msg)
+                    elif (kept := _persisted(job, stamp_before(job.run_id))) is not None:
+                        got(kept)        # the worker died after it had written its run: nothing was lost
+                    else:
+                        code = st["proc"].exitcode
+                        how = f"killed by {signal_name(-code)}" if code is not None and code < 0 else \
+                            f"exit status {code}"
+                        failed(job, f"the worker process running it died ({how}) before the run finished; "
+                                    f"nothing of it was kept; --resume runs it again")
                 st["conn"].close()
-                if msg is not None and msg[0] == "ok":
-                    got(msg[1])
-                elif msg is not None and msg[0] == "error":
-                    failed(st["job"], msg[1])
-                elif (kept := _persisted(st["job"], stamp_before(st["job"].run_id))) is not None:
-                    got(kept)        # the worker died after it had written its run: nothing was lost
-                else:
-                    code = st["proc"].exitcode
-                    how = f"killed by {signal_name(-code)}" if code is not None and code < 0 else f"exit status {code}"
-                    failed(st["job"], f"the worker process running it died ({how}) before the run finished; "
-                                      f"nothing of it was kept; --resume runs it again")
+        for st in pool.values():
+            try:
+                st["conn"].send(None)
+            except (BrokenPipeError, OSError):
+                pass
+        for st in pool.values():
+            st["proc"].join(5.0)
     finally:
-        _end_processes([st["proc"] for st in running.values()])
-        for st in running.values():
+        _end_processes([st["proc"] for st in pool.values()])
+        for st in pool.values():
             st["conn"].close()
-            _drop_partial(st["job"], st["proc"].pid)
+            if st["job"] is not None:
+                _drop_partial(st["job"], st["proc"].pid)
         _stop_forkserver()
         os.environ.pop(_PRELOAD_ENV, None)
         if preload_dir is not None:
