@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <time.h>
 
-#include "fmi2Functions.h"
+#include "fmi2_api.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
                    fmi2String message, ...) {
@@ -24,10 +24,7 @@ static double now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-#define GET(T, var, name) \
-    T *var = NULL; \
-    *(void **)&var = dlsym(lib, name); \
-    if (!var) { fprintf(stderr, "the library has no %s\n", name); return 3; }
+static void *find(void *lib, const char *name) { return dlsym(lib, name); }
 
 int main(int argc, char **argv) {
     if (argc < 6) { fprintf(stderr, "usage: fmi_call_host LIBRARY RESOURCE_URI GUID N STEP VR...\n"); return 2; }
@@ -40,31 +37,26 @@ int main(int argc, char **argv) {
     for (size_t i = 0; i < nvr; i++) vr[i] = (fmi2ValueReference)strtoul(argv[6 + i], NULL, 10);
     void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!lib) { fprintf(stderr, "cannot load %s: %s\n", argv[1], dlerror()); return 3; }
-    GET(fmi2InstantiateTYPE, instantiate, "fmi2Instantiate")
-    GET(fmi2SetupExperimentTYPE, setup, "fmi2SetupExperiment")
-    GET(fmi2EnterInitializationModeTYPE, enter, "fmi2EnterInitializationMode")
-    GET(fmi2ExitInitializationModeTYPE, exit_, "fmi2ExitInitializationMode")
-    GET(fmi2DoStepTYPE, step, "fmi2DoStep")
-    GET(fmi2GetRealTYPE, get_real, "fmi2GetReal")
-    GET(fmi2TerminateTYPE, terminate, "fmi2Terminate")
-    GET(fmi2FreeInstanceTYPE, free_instance, "fmi2FreeInstance")
+    Fmi2Api f;
+    const char *missing = fmi2_api_load(&f, lib, find);
+    if (missing) { fprintf(stderr, "the library has no %s\n", missing); return 3; }
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = instantiate("bench", fmi2CoSimulation, argv[3], argv[2], &cb, fmi2False, fmi2False);
+    fmi2Component c = f.instantiate("bench", fmi2CoSimulation, argv[3], argv[2], &cb, fmi2False, fmi2False);
     if (!c) return 4;
-    if (setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) > fmi2Warning || enter(c) > fmi2Warning ||
-        exit_(c) > fmi2Warning) return 5;
+    if (f.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0) > fmi2Warning || f.enter(c) > fmi2Warning ||
+        f.exit_(c) > fmi2Warning) return 5;
     long k = 0;
     for (; k < 10; k++)
-        if (step(c, (double)k * h, h, fmi2True) > fmi2Warning) return 5;
+        if (f.step(c, (double)k * h, h, fmi2True) > fmi2Warning) return 5;
     double t0 = now();
     for (long i = 0; i < n; i++, k++)
-        if (step(c, (double)k * h, h, fmi2True) > fmi2Warning) return 5;
+        if (f.step(c, (double)k * h, h, fmi2True) > fmi2Warning) return 5;
     double t1 = now();
     for (long i = 0; i < n; i++)
-        if (get_real(c, vr, nvr, val) > fmi2Warning) return 5;
+        if (f.get_real(c, vr, nvr, val) > fmi2Warning) return 5;
     double t2 = now();
     printf("doStep_us %.6f\ngetReal_us %.6f\n", (t1 - t0) / (double)n * 1e6, (t2 - t1) / (double)n * 1e6);
-    terminate(c);
-    free_instance(c);
+    f.terminate(c);
+    f.free_instance(c);
     return 0;
 }

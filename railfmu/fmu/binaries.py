@@ -226,6 +226,8 @@ def _host_target() -> tuple[str, str, list[str]]:
 
 
 DOCTOR_SOURCE = SOURCE.parent / "doctor_host.c"
+#: The FMI 2.0 functions the small native hosts look up (doctor host, benchmarks/native/fmi_call_host.c).
+HOST_API_HEADER = SOURCE.parent / "fmi2_api.h"
 
 
 def doctor_host() -> Path:
@@ -236,21 +238,21 @@ def doctor_host() -> Path:
 
 
 def host_program(source: Path, tag: str, name: str, flags: list[str] | None = None, shared: bool = False) -> Path:
-    """A program (or, ``shared``, a library) for this machine compiled from ``source`` with the FMI 2.0 headers,
-    once per source hash, and cached as ``<cache>/<tag>-<hash>/<name>`` (the doctor host; the benchmarks'
-    native hosts)."""
+    """A program (or, ``shared``, a library) for this machine compiled from ``source`` with the FMI 2.0 headers
+    and ``native/fmi2_api.h``, once per source hash, and cached as ``<cache>/<tag>-<hash>/<name>`` (the doctor
+    host; the benchmarks' native hosts)."""
     target = _host_target()[0]
     flags = list(flags or []) + (["-shared", "-fPIC"] if shared else [])
-    h = hashlib.sha256(Path(source).read_bytes() + source_key().encode() + target.encode()
-                       + " ".join(flags).encode()).hexdigest()[:16]
+    h = hashlib.sha256(Path(source).read_bytes() + HOST_API_HEADER.read_bytes() + source_key().encode()
+                       + target.encode() + " ".join(flags).encode()).hexdigest()[:16]
     dest = cache_dir() / f"{tag}-{h}" / name
     if dest.is_file():
         return dest
     dest.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="railfmu_cc_", dir=dest.parent) as td:
         out = Path(td) / name
-        cmd = _zig() + ["cc", "-target", target, "-O2", "-Wall", "-Werror", f"-I{fmi_headers()}", "-o", str(out),
-                        str(source), *flags]
+        cmd = _zig() + ["cc", "-target", target, "-O2", "-Wall", "-Werror", f"-I{fmi_headers()}",
+                        f"-I{HOST_API_HEADER.parent}", "-o", str(out), str(source), *flags]
         p = subprocess.run(cmd, capture_output=True, text=True)
         if p.returncode != 0 or not out.is_file():
             raise RailFmuError(f"compiling {Path(source).name} failed ({' '.join(cmd)}):\n{p.stderr[-3000:]}")

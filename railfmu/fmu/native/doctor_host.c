@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
+#include "fmi2_api.h"
 
 #ifdef _WIN32
 #  define WIN32_LEAN_AND_MEAN
@@ -53,34 +53,25 @@ static int report(const char *call, fmi2Status st) {
     return st > fmi2Warning;
 }
 
-#define GET(T, var, name) \
-    T *var = NULL; \
-    *(void **)&var = find(lib, name); \
-    if (!var) { printf("error: the library has no %s\n", name); return 3; }
-
 int main(int argc, char **argv) {
     if (argc != 5) { fprintf(stderr, "usage: railfmu_doctor_host LIBRARY RESOURCE_URI GUID STEP\n"); return 2; }
     double h = atof(argv[4]);
     void *lib = open_lib(argv[1]);
     if (!lib) { printf("error: cannot load %s: %s\n", argv[1], why()); return 3; }
-    GET(fmi2InstantiateTYPE, instantiate, "fmi2Instantiate")
-    GET(fmi2SetupExperimentTYPE, setup, "fmi2SetupExperiment")
-    GET(fmi2EnterInitializationModeTYPE, enter, "fmi2EnterInitializationMode")
-    GET(fmi2ExitInitializationModeTYPE, exit_, "fmi2ExitInitializationMode")
-    GET(fmi2DoStepTYPE, step, "fmi2DoStep")
-    GET(fmi2TerminateTYPE, terminate, "fmi2Terminate")
-    GET(fmi2FreeInstanceTYPE, free_instance, "fmi2FreeInstance")
+    Fmi2Api f;
+    const char *missing = fmi2_api_load(&f, lib, find);
+    if (missing) { printf("error: the library has no %s\n", missing); return 3; }
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = instantiate("doctor", fmi2CoSimulation, argv[3], argv[2], &cb, fmi2False, fmi2True);
+    fmi2Component c = f.instantiate("doctor", fmi2CoSimulation, argv[3], argv[2], &cb, fmi2False, fmi2True);
     printf("call fmi2Instantiate: %s\n", c ? "OK" : "NULL");
     fflush(stdout);
     if (!c) return 4;
-    int bad = report("fmi2SetupExperiment", setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
-    if (!bad) bad = report("fmi2EnterInitializationMode", enter(c));
-    if (!bad) bad = report("fmi2ExitInitializationMode", exit_(c));
-    if (!bad) bad = report("fmi2DoStep", step(c, 0.0, h, fmi2True));
-    if (!bad) bad = report("fmi2Terminate", terminate(c));
-    free_instance(c);
+    int bad = report("fmi2SetupExperiment", f.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    if (!bad) bad = report("fmi2EnterInitializationMode", f.enter(c));
+    if (!bad) bad = report("fmi2ExitInitializationMode", f.exit_(c));
+    if (!bad) bad = report("fmi2DoStep", f.step(c, 0.0, h, fmi2True));
+    if (!bad) bad = report("fmi2Terminate", f.terminate(c));
+    f.free_instance(c);
     printf("call fmi2FreeInstance: done\n");
     return bad ? 5 : 0;
 }
