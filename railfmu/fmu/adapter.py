@@ -236,6 +236,9 @@ class ModelSlave(Fmi2Slave):
         self._x = self._buf[nu:nu + nx]
         self._y = self._buf[nu + nx:nu + nx + ny]
         self._u_set = self._buf[nu + nx + ny:]
+        # the whole state: the declared states (self._x, the FMU's state variables) and any an option adds
+        # after them (Bogie12's flexible track), which have no FMU variable and live here only
+        self._xs = np.zeros(nx)
         self._u[:] = [float(s.start) for s in self._input_specs]
         self._y[:] = math.nan
         self._t0 = 0.0
@@ -409,7 +412,7 @@ class ModelSlave(Fmi2Slave):
         self._active = dict(self._values)
         self._active_explicit = set(self._explicit)
         if self._mode is not Mode.STEP:
-            self._x[:] = x0
+            self._set_state(x0)
             u0 = model.default_inputs()   # inputs never set start at the selected set's defaults
             for i in range(len(self._u)):
                 if not self._u_set[i]:
@@ -456,12 +459,13 @@ class ModelSlave(Fmi2Slave):
         err = self._configure()
         if err is None:
             try:
-                self._y[:] = self._compute_outputs(self._t, self._x, self._u)
+                self._y[:] = self._compute_outputs(self._t, self._xs, self._u)
             except Exception:  # noqa: BLE001 - reported when initialisation ends
                 self._y[:] = math.nan
         else:
             self.model, self._integrator, self._active = saved
             self._active_explicit = saved_explicit
+            self._xs[:] = math.nan
             self._x[:] = math.nan
             self._y[:] = math.nan
 
@@ -547,7 +551,7 @@ class ModelSlave(Fmi2Slave):
         try:
             err = self._configure()   # in INIT mode: also sets the initial state
             if err is None:
-                self._y[:] = self._compute_outputs(self._t, self._x, self._u)
+                self._y[:] = self._compute_outputs(self._t, self._xs, self._u)
                 bad = [s.name for s in self.specs if s.kind is Kind.OUTPUT and not math.isfinite(self._y[s.index])]
                 if bad:
                     err = f"initial outputs {', '.join(bad)} are not finite at t = {self._t:g} s"
@@ -600,10 +604,10 @@ class ModelSlave(Fmi2Slave):
             self._tunable_dirty = False
         t1 = t + h
         model = self.model
-        x1 = self._x
+        x1 = self._xs
         if self._nx:
             try:
-                x1 = self._integrator.advance(ModelRhs(model, u=u), t, self._x.copy(), t1)
+                x1 = self._integrator.advance(ModelRhs(model, u=u), t, self._xs.copy(), t1)
                 model.check_state(t1, x1)
             except RailFmuError as e:
                 return self._discard(f"step from t = {t:g} s to {t1:g} s refused, the FMU stays at "
@@ -614,10 +618,19 @@ class ModelSlave(Fmi2Slave):
             if bad:
                 return self._discard(f"step from t = {t:g} s to {t1:g} s refused: outputs {', '.join(bad)} are "
                                      f"not finite; the FMU stays at t = {t:g} s")
-        self._x[:] = x1
+        self._set_state(x1)
         self._y[:] = y
         self._t = t1
         return True
+
+    def _set_state(self, x) -> None:
+        """The whole state ``x`` (declared states first); the declared ones also into the shared buffer."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != self._xs.shape:
+            self._xs = x.copy()
+        else:
+            self._xs[:] = x
+        self._x[:] = x[:self._nx]
 
     # ------------------------------------------------------------------ for the native layer
     @property
@@ -671,7 +684,7 @@ class ModelSlave(Fmi2Slave):
             "mode": self._mode.name,
             "t": self._t,
             "t0": self._t0,
-            "x": self._x.tolist(),
+            "x": self._xs.tolist(),
             "u": self._u.tolist(),
             "y": self._y.tolist(),
             "values": dict(self._values),
@@ -698,7 +711,8 @@ class ModelSlave(Fmi2Slave):
             y = [float(v) for v in state["y"]]
             error, tunable_dirty = state["error"], bool(state["tunable_dirty"])
             sizes = (len(x), len(u), len(y))
-            if sizes != (len(self._x), len(self._u), len(self._y)) or not u_explicit <= set(range(len(u))):
+            if sizes[1:] != (len(self._u), len(self._y)) or sizes[0] < self._nx \
+                    or not u_explicit <= set(range(len(u))):
                 raise ValueError(f"{sizes[0]} states, {sizes[1]} inputs and {sizes[2]} outputs where this FMU has "
                                  f"{len(self._x)}, {len(self._u)} and {len(self._y)}")
         except (KeyError, TypeError, ValueError) as e:
@@ -709,17 +723,25 @@ class ModelSlave(Fmi2Slave):
             self._values, self._explicit = active, active_explicit
             self._mode = Mode.STEP   # rebuild the model without touching the state vector or inputs
             err = self._configure()
-            self._mode = saved[0]
+            if err is None and len(x) != len(self.model.STATES):
+                err = f"the state has {len(x)} states where they give {len(self.model.STATES)}"
             if err is not None:
                 self._values, self._explicit = saved[1], saved[2]
+                self._configure()          # the model the instance had (its parameters built it before)
+                self._mode = saved[0]
                 return self._fail(f"fmi2SetFMUstate: the saved parameters no longer build a model: {err}; "
                                   "nothing restored")
+            self._mode = saved[0]
+        elif len(x) != len(self.model.STATES):
+            return self._fail(f"fmi2SetFMUstate: the state has {len(x)} states where its parameters give "
+                              f"{len(self.model.STATES)}; nothing restored")
         self._values, self._explicit = values, explicit
         self._u_set[:] = 0.0
         self._u_set[sorted(u_explicit)] = 1.0
         self._mode = mode
         self._t, self._t0 = t, t0
-        self._x[:], self._u[:], self._y[:] = x, u, y
+        self._set_state(x)
+        self._u[:], self._y[:] = u, y
         self._error = error
         self._tunable_dirty = tunable_dirty
         self._preview_dirty = self._mode <= Mode.INIT
