@@ -5,7 +5,7 @@ Submodules
 ----------
 kalker      Kalker coefficients, creep coefficients, linear creep forces, inversion
 hertz       Hertz contact ellipse from the normal load, the curvatures and the material
-saturation  heuristic (Cheng/Shen-Hedrick-Elkins) and Polach saturation laws
+saturation  heuristic (Cheng), Polach and Shen-Hedrick-Elkins (as DYTSI) saturation laws
 geometry    G0 cone/knife edge, G1 flange spring, G2 piecewise profile, tabulated profiles
 conicity    equivalent conicity (least squares, harmonic linearisation)
 
@@ -18,7 +18,7 @@ from .geometry import (ConeFlangeSpring, ConeKnifeEdge, ContactGeometry, Piecewi
 from .hertz import hertz_ellipse, hertz_mn, shear_modulus
 from .kalker import (creep_coefficients, invert_creep_coefficients, kalker_c11_c22_c23,
                      kalker_coefficients, linear_creep)
-from .saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, polach,
+from .saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, polach, shen_hedrick_elkins,
                          saturate_heuristic, saturate_heuristic_pair)
 
 __all__ = ["equivalent_conicity_harmonic", "equivalent_conicity_ls",
@@ -26,5 +26,5 @@ __all__ = ["equivalent_conicity_harmonic", "equivalent_conicity_ls",
            "delta_r_function",
            "creep_coefficients", "invert_creep_coefficients", "kalker_c11_c22_c23",
            "kalker_coefficients", "linear_creep", "SATURATION_LAWS", "get_saturation_law",
-           "heuristic_alpha", "polach", "saturate_heuristic", "saturate_heuristic_pair",
+           "heuristic_alpha", "polach", "shen_hedrick_elkins", "saturate_heuristic", "saturate_heuristic_pair",
            "hertz_ellipse", "hertz_mn", "shear_modulus"]

@@ -1,6 +1,6 @@
 """Non-linear saturation of the linear (Kalker) creep forces.
 
-Two laws behind one interface. Each takes the linear creep forces of one wheel
+Three laws behind one interface. Each takes the linear creep forces of one wheel
 in contact-plane axes, the normal-force magnitude and the friction coefficient,
 and returns the saturated forces and the reduction factor ``alpha``::
 
@@ -19,6 +19,11 @@ wheel lift).
   ``beta`` of its two wheels (:func:`saturate_heuristic_pair`, Cheng's choice).
 * ``polach``: Polach (1999), the closed-form Coulomb-limited law for the
   translational creep force (:func:`polach`).
+* ``she``: Shen, Hedrick & Elkins (1983) as DTU's DYTSI applies it
+  (:func:`shen_hedrick_elkins`): the same cubic on the resultant of the
+  longitudinal and lateral forces (the lateral one with its spin part
+  ``f12*xi_sp``), and no spin moment (DYTSI's ``WheelSetComponent::SHE``
+  returns the two tangential forces only).
 
 The per-wheel functions are plain ``math``/float code: they sit inside the
 models' right-hand sides.
@@ -35,6 +40,10 @@ eqs. (9), (14), (15).
 
 O. Polach, "A fast wheel-rail forces calculation computer code", Vehicle
 System Dynamics 33 Suppl. (1999) 728-739.
+
+D. Bigoni et al., DYTSI (DYnamics Train SImulation), DTU 2011-2014, LGPL-3,
+``src/GeneralModel/WheelSetComponent.cpp``, ``WheelSetComponent::SHE``
+(repository daniele-bigoni/dytsi, commit 303a111).
 """
 from __future__ import annotations
 
@@ -107,6 +116,16 @@ def polach_law(Fx, Fy, Mz, N, mu):
     return alpha * Fx, alpha * Fy, alpha * Mz, alpha
 
 
+@kernel
+def she_law(Fx, Fy, Mz, N, mu):
+    """Shen-Hedrick-Elkins saturation of one wheel as DYTSI applies it, no checks (see
+    :func:`shen_hedrick_elkins`): the spin moment is dropped."""
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    alpha = heuristic_ratio(math.sqrt(Fx * Fx + Fy * Fy) / (mu * N))
+    return alpha * Fx, alpha * Fy, 0.0, alpha
+
+
 class SaturationCode(IntEnum):
     """Code of a saturation law in a model's parameter record (field ``sat``)."""
 
@@ -114,6 +133,7 @@ class SaturationCode(IntEnum):
     HEURISTIC_WHEELSET = 1   #: :func:`saturate_heuristic_pair` (Cheng's wheelset average)
     POLACH = 2               #: :func:`polach` on each wheel
     LINEAR = 3               #: no saturation (alpha = 1)
+    SHE = 4                  #: :func:`shen_hedrick_elkins` on each wheel (no spin moment)
 
 
 @kernel
@@ -132,6 +152,10 @@ def saturate_wheelset(law, FxL, FyL, MzL, NL, FxR, FyR, MzR, NR, mu):
         FxL, FyL, MzL, aL = polach_law(FxL, FyL, MzL, NL, mu)
         FxR, FyR, MzR, aR = polach_law(FxR, FyR, MzR, NR, mu)
         return FxL, FyL, MzL, FxR, FyR, MzR, aL, aR
+    if law == SaturationCode.SHE:
+        FxL, FyL, MzL, aL = she_law(FxL, FyL, MzL, NL, mu)
+        FxR, FyR, MzR, aR = she_law(FxR, FyR, MzR, NR, mu)
+        return FxL, FyL, MzL, FxR, FyR, MzR, aL, aR
     return FxL, FyL, MzL, FxR, FyR, MzR, 1.0, 1.0
 
 
@@ -140,6 +164,7 @@ _heuristic_law = python(heuristic_law)
 _heuristic_pair_law = python(heuristic_pair_law)
 _polach_alpha = python(polach_alpha)
 _polach_law = python(polach_law)
+_she_law = python(she_law)
 
 
 def heuristic_alpha(beta: float) -> float:
@@ -321,6 +346,33 @@ def polach(Fx: float, Fy: float, Mz: float, N: float, mu: float,
     return _polach_law(Fx, Fy, Mz, N, mu)
 
 
+def shen_hedrick_elkins(Fx: float, Fy: float, Mz: float, N: float, mu: float,
+                        **ctx: object) -> tuple[float, float, float, float]:
+    """Shen-Hedrick-Elkins (1983) saturation of one wheel, as DTU's DYTSI applies it.
+
+    The resultant ``F = sqrt(Fx^2 + Fy^2)`` of the linear (Kalker) forces is saturated by the cubic of
+    Johnson and Vermeulen, ``F_sat = mu N (beta - beta^2/3 + beta^3/27)`` with ``beta = F/(mu N)`` for
+    ``beta < 3`` and ``mu N`` above, and both forces keep their direction (``alpha = F_sat/F``). The
+    spin creepage acts through the lateral force (``Fy`` holds ``-f12*xi_sp``); the spin moment is not
+    carried: ``Mz`` is returned 0 whatever its linear value, as in DYTSI, whose creep-force routine
+    returns the two tangential forces only. Arguments, result and errors as :func:`saturate_heuristic`
+    (forces in N, moment in N.m, ``N <= 0`` a lifted wheel).
+
+    Notes
+    -----
+    The forces are those of :func:`saturate_heuristic` (one cubic, Cheng's eq. 14 is this law); the
+    law differs from it only in the spin moment, which matters where ``f22`` or ``f12`` are large
+    (a wide contact patch) and is what a car modelled in DYTSI was run with.
+
+    References
+    ----------
+    Z. Y. Shen, J. K. Hedrick, J. A. Elkins, Vehicle System Dynamics 12 (1983) 79-82; DYTSI,
+    ``src/GeneralModel/WheelSetComponent.cpp``, ``WheelSetComponent::SHE`` (daniele-bigoni/dytsi).
+    """
+    _check_forces("shen_hedrick_elkins", Fx, Fy, Mz, N, mu)
+    return _she_law(Fx, Fy, Mz, N, mu)
+
+
 def linear(Fx: float, Fy: float, Mz: float, N: float, mu: float,
            **ctx: object) -> tuple[float, float, float, float]:
     """No saturation: the linear forces unchanged, ``alpha = 1`` (the Kalker limit, checked inputs)."""
@@ -340,12 +392,14 @@ class SaturationLaw(Protocol):
 SATURATION_LAWS: dict[str, Callable[..., tuple[float, float, float, float]]] = {
     "heuristic": saturate_heuristic,
     "polach": polach,
+    "she": shen_hedrick_elkins,
     "linear": linear,
 }
 # the code of each law's kernel in saturate_wheelset, which the models' compiled right-hand sides call
 saturate_heuristic.kernel_code = SaturationCode.HEURISTIC   # type: ignore[attr-defined]
 polach.kernel_code = SaturationCode.POLACH                  # type: ignore[attr-defined]
 linear.kernel_code = SaturationCode.LINEAR                  # type: ignore[attr-defined]
+shen_hedrick_elkins.kernel_code = SaturationCode.SHE        # type: ignore[attr-defined]
 
 
 #: Kernel code (:class:`SaturationCode`) of each law by name: the per-wheel laws of
@@ -390,4 +444,4 @@ def _law(func: str, table: dict, name: str):
 __all__ = ["BETA_SATURATION", "heuristic_alpha", "saturate_heuristic", "saturate_heuristic_pair",
            "polach_ratio", "polach", "linear", "SaturationLaw", "SATURATION_LAWS", "get_saturation_law",
            "SaturationCode", "SATURATION_CODES", "saturation_code", "saturate_wheelset",
-           "heuristic_law", "heuristic_pair_law", "polach_law", "polach_alpha"]
+           "heuristic_law", "heuristic_pair_law", "polach_law", "polach_alpha", "shen_hedrick_elkins", "she_law"]

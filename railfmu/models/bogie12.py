@@ -628,7 +628,8 @@ class Bogie12(_fast.CompiledKernels, Model):
     Options
     -------
     normal_contact : ``"penalty"`` (N-B, default), ``"constrained"`` (N-A), ``"paper"`` (N-P)
-    saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"linear"``
+    saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"she"``
+        (Shen-Hedrick-Elkins as DYTSI applies it: no spin moment), ``"linear"``
     geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``
     yaw_curvature : ``"corrected"`` (default), ``"paper"``
 
@@ -667,7 +668,7 @@ class Bogie12(_fast.CompiledKernels, Model):
     #: saturation option -> law of :data:`railfmu.contact.saturation.SATURATION_CODES`
     SATURATION_LAW_OF_OPTION: ClassVar[Mapping[str, str]] = {
         "per_wheel": "heuristic", "wheelset_average": "heuristic_wheelset", "polach": "polach",
-        "linear": "linear"}
+        "she": "she", "linear": "linear"}
     default_parameter_set: ClassVar[str] = "cheng2012"
 
     #: Default fixed RK4 step [s], chosen by measurement (docs/validation_cheng.md,
@@ -701,8 +702,9 @@ class Bogie12(_fast.CompiledKernels, Model):
                                  "constant loads (N-P), model_spec.md 0.6",
                ("penalty", "constrained", "paper"), "penalty"),
         Option("saturation", "creep saturation: heuristic per wheel, heuristic wheelset-averaged (Cheng), "
-                             "Polach per wheel, or none (linear creep)",
-               ("per_wheel", "wheelset_average", "polach", "linear"), "per_wheel"),
+                             "Polach per wheel, Shen-Hedrick-Elkins per wheel without spin moment (as DYTSI), "
+                             "or none (linear creep)",
+               ("per_wheel", "wheelset_average", "polach", "she", "linear"), "per_wheel"),
         GEOMETRY_OPTION,
         Option("yaw_curvature", "curvature in the primary yaw and lateral deflections: corrected "
                                 "(local track tangent and versine, model_spec.md 1.7) or paper-literal (none)",

@@ -33,7 +33,7 @@ BOGIE_VARIANTS = {"base": {}, "contact_damping": {"c_c": 2.0e5}, "sharp_flange":
 RIG_VARIANTS = {"base": {}, "sharp_flange": {"eps_f": 0.0}}
 
 BOGIE_OPTIONS = dict(geometry=("G0", "G1", "G2", "S1002-60E1-1:40", "S1002-60E1-1:20"),
-                     saturation=("per_wheel", "wheelset_average", "polach", "linear"),
+                     saturation=("per_wheel", "wheelset_average", "polach", "she", "linear"),
                      normal_contact=("penalty", "constrained", "paper"),
                      yaw_curvature=("corrected", "paper"))
 RIG_OPTIONS = dict(geometry=("G0", "G1", "G2", "S1002-60E1-1:40", "S1002-60E1-1:20"), saturation=("per_wheel", "wheelset_average", "off"),

@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from railfmu.contact.saturation import (SATURATION_LAWS, get_saturation_law, heuristic_alpha, polach,
-                                        polach_ratio, saturate_heuristic, saturate_heuristic_pair)
+                                        polach_ratio, saturate_heuristic, saturate_heuristic_pair,
+                                        shen_hedrick_elkins)
 from railfmu.errors import ModelError
 
 
@@ -50,7 +51,7 @@ def test_linear_limit_large_mu():
     assert a == pytest.approx(1.0, abs=1e-9)
 
 
-@pytest.mark.parametrize("law", ["heuristic", "polach"])
+@pytest.mark.parametrize("law", ["heuristic", "polach", "she"])
 def test_lifted_wheel_carries_nothing(law):
     f = SATURATION_LAWS[law]
     assert f(1e4, 1e4, 10.0, 0.0, 0.3) == (0.0, 0.0, 0.0, 0.0)
@@ -65,7 +66,7 @@ frictions = st.floats(min_value=1e-3, max_value=2.0, allow_nan=False)
 @settings(max_examples=400, deadline=None)
 @given(Fx=forces, Fy=forces, Mz=forces, N=loads, mu=frictions)
 def test_saturated_force_never_exceeds_coulomb_limit(Fx, Fy, Mz, N, mu):
-    for law in (saturate_heuristic, polach):
+    for law in (saturate_heuristic, polach, shen_hedrick_elkins):
         sx, sy, _, a = law(Fx, Fy, Mz, N, mu)
         assert 0.0 < a <= 1.0
         assert math.hypot(sx, sy) <= mu * N * (1.0 + 1e-12)
@@ -134,8 +135,10 @@ def test_error_messages():
         polach(1.0, 0.0, 0.0, 1e4, -0.1)
     with pytest.raises(ModelError, match=r"heuristic_alpha: beta = -1.0 is negative or NaN; it must be >= 0"):
         heuristic_alpha(-1.0)
+    with pytest.raises(ModelError, match=r"shen_hedrick_elkins: Fy = inf N is not a finite number"):
+        shen_hedrick_elkins(0.0, float("inf"), 0.0, 1e4, 0.3)
     with pytest.raises(ModelError, match=r"get_saturation_law: name = 'polak' is not a saturation law; "
-                                         r"choose one of 'heuristic', 'polach'"):
+                                         r"choose one of 'heuristic', 'polach', 'she'"):
         get_saturation_law("polak")
 
 
@@ -154,3 +157,52 @@ def test_the_models_kernel_dispatch_runs_the_registered_laws():
             assert got == pytest.approx((lx, ly, lm, rx, ry, rm, la, ra), rel=1e-15, abs=0.0)
         got = dispatch(SATURATION_CODES["heuristic_wheelset"], *left, *right, mu)
         assert got == pytest.approx(saturate_heuristic_pair(*left, *right, mu), rel=1e-15, abs=0.0)
+
+
+# ------------------------------------------------------------------ Shen-Hedrick-Elkins (as DYTSI applies it)
+def _she_closed_form(F, N, mu):
+    """Shen, Hedrick & Elkins (1983): F_sat = mu N (u - u^2/3 + u^3/27), u = F/(mu N), for u < 3; mu N above."""
+    u = F / (mu * N)
+    return mu * N * (u - u * u / 3.0 + u ** 3 / 27.0) if u < 3.0 else mu * N
+
+
+def test_she_against_its_closed_form_in_the_direction_of_the_linear_force():
+    N, mu = 6.66e4, 0.15          # DYTSI's Cooperrider: 66.6 kN centred (RSGEO.dat), mu = 0.15
+    for Fx, Fy in [(1.0, -2.0), (1e3, 2e3), (-4e3, 3e3), (6e3, -8e3), (2e4, 1e4), (-3e4, -4e4), (1e6, 1.0)]:
+        F = math.hypot(Fx, Fy)
+        sx, sy, sm, a = shen_hedrick_elkins(Fx, Fy, 123.0, N, mu)
+        assert math.hypot(sx, sy) == pytest.approx(_she_closed_form(F, N, mu), rel=1e-12)
+        assert (sx * Fy - sy * Fx) == pytest.approx(0.0, abs=1e-9 * F * F)     # direction kept
+        assert sx * Fx + sy * Fy > 0.0
+        assert sm == 0.0                                                       # no spin moment, as DYTSI
+        assert a == pytest.approx(_she_closed_form(F, N, mu) / F, rel=1e-12)
+
+
+def test_she_limits_kalker_small_and_coulomb_large():
+    N, mu = 5e4, 0.2
+    # small creep: the linear Kalker force, to first order in beta (alpha = 1 - beta/3 + ...)
+    for F in [1e-3, 1.0, 10.0]:
+        sx, _, _, a = shen_hedrick_elkins(F, 0.0, 0.0, N, mu)
+        beta = F / (mu * N)
+        assert sx == pytest.approx(F, rel=beta)
+        assert 1.0 - a == pytest.approx(beta / 3.0, rel=1e-3)
+    # large creep: mu N, reached exactly at beta = 3 and kept beyond
+    for F in [3 * mu * N, 3.0001 * mu * N, 10 * mu * N, 1e6 * mu * N]:
+        sx, sy, _, _ = shen_hedrick_elkins(0.6 * F, 0.8 * F, 0.0, N, mu)
+        assert math.hypot(sx, sy) == pytest.approx(mu * N, rel=1e-12)
+
+
+def test_she_is_monotone_in_the_linear_force():
+    N, mu = 5e4, 0.2
+    mags = [math.hypot(*shen_hedrick_elkins(F, 0.0, 0.0, N, mu)[:2]) for F in
+            [0.01 * k * mu * N for k in range(0, 500)]]
+    assert all(b >= a * (1.0 - 1e-15) for a, b in zip(mags, mags[1:]))   # (mu N to the last bit above 3)
+    assert all(b > a for a, b in zip(mags[:300], mags[1:300]))   # strictly below beta = 3
+
+
+def test_she_forces_are_the_heuristic_cubic_and_only_the_spin_moment_differs():
+    for Fx, Fy, Mz in [(1.2e4, -2.5e4, 37.0), (10.0, 5.0, -2.0), (-5e5, 1e5, 1e3)]:
+        h = saturate_heuristic(Fx, Fy, Mz, 4e4, 0.3)
+        s = shen_hedrick_elkins(Fx, Fy, Mz, 4e4, 0.3)
+        assert (s[0], s[1], s[3]) == pytest.approx((h[0], h[1], h[3]), rel=1e-15)
+        assert s[2] == 0.0 and h[2] != 0.0
