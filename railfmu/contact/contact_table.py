@@ -160,7 +160,57 @@ def rigid_columns(name: str, r0: float) -> np.ndarray:
 _TABLE_RECORD = RecordType("WheelsetTableRecord", GEOMETRY_FIELDS)
 
 
-class WheelsetTable:
+class WheelTable:
+    """A model's geometry read from a wheel table (kind TABLE): the rolling-radius rise, the contact angle
+    and the axle-end rise of one wheel against its shift towards its flange, on a uniform grid, mirrored for
+    the other wheel (:func:`~railfmu.contact.geometry.table_wheel`). The tables of the standard pairings
+    (:class:`WheelsetTable`) and externally computed tables
+    (:class:`~railfmu.contact.external_table.ExternalTableGeometry`) are both of this kind."""
+
+    r0: float
+    a_half: float
+    #: Shift [m] from which the contact is on the flange flank (the table's jump onto it; the end of the
+    #: table if it has none).
+    flange_onset: float
+
+    def _set_table(self, lo: float, step: float, dr, delta, rise) -> None:
+        """The table's fields: shifts ``lo + k step`` [m], rolling-radius rise ``dr`` [m] over ``r0``, contact
+        angle ``delta`` [rad] and axle-end rise ``rise`` [m] (0 centred)."""
+        from .geometry import NTAB
+        n = len(dr)
+        if n > NTAB:
+            raise bad(type(self).__name__, "table", n, "points", f"exceed the record's room of {NTAB}",
+                      "use a coarser step or a smaller range of shifts")
+        self._fields = table_fields(self.r0, float(lo), float(step), dr, delta, rise)
+        self._row = _TABLE_RECORD.row(self._fields)
+        y = lo + step * np.arange(n)
+        past = np.flatnonzero((y >= 0.0) & (np.asarray(delta) > FLANK_ANGLE))
+        self.flange_onset = float(y[past[0]]) if len(past) else float(y[-1])
+
+    def kernel_fields(self) -> dict[str, object]:
+        """The :data:`~railfmu.contact.geometry.GEOMETRY_FIELDS` values of this geometry (SI)."""
+        return dict(self._fields)
+
+    def contact(self, y: float) -> tuple[float, float, float, float]:
+        """Rolling radii [m] and contact angles [rad] ``(r_L, r_R, delta_L, delta_R)`` at shift ``y`` [m]
+        (the kernel :func:`~railfmu.contact.geometry.wheelset_geometry_lr`, run as Python)."""
+        return python(wheelset_geometry_lr)(self._row, float(y), float(y))
+
+    def rise(self, y: float) -> tuple[float, float]:
+        """Rise [m] of the left and the right axle end at shift ``y`` (0 centred)."""
+        return python(wheelset_rise_lr)(self._row, float(y), float(y))
+
+    def roll(self, y: float) -> float:
+        """Kinematic roll [rad] at shift ``y`` (left side up > 0)."""
+        hL, hR = self.rise(y)
+        return (hL - hR) / (2.0 * self.a_half)
+
+    def flange_force(self, y: float) -> float:
+        """No flange spring: 0 N (the flange acts through the contact angle)."""
+        return 0.0
+
+
+class WheelsetTable(WheelTable):
     """A standard pairing's rigid-wheelset contact table as a model's geometry (kind TABLE).
 
     The rigid wheelset's search (:class:`RigidWheelset`: both wheels on one axle, the roll solved so
@@ -195,39 +245,7 @@ class WheelsetTable:
         i0 = int(np.argmin(np.abs(y)))
         h = (z - z[i0]) * s + self.a_half * roll
         n = len(y)
-        from .geometry import NTAB
-        if n > NTAB:
-            raise bad("WheelsetTable", "table", n, "points", f"exceed the record's room of {NTAB}",
-                      "use a coarser MODEL_DY or a smaller MODEL_Y_MAX")
-        self._fields = table_fields(self.r0, float(y[0] * s), float((y[-1] - y[0]) * s / (n - 1)),
-                                    (r_L - self.r0 / s) * s, delta_L, h)
-        self._row = _TABLE_RECORD.row(self._fields)
-        past = np.flatnonzero((y >= 0.0) & (delta_L > FLANK_ANGLE))
-        #: Shift [m] from which the contact is on the flange flank (the table's jump onto it; the end of
-        #: the table if it has none).
-        self.flange_onset = float(y[past[0]] * s) if len(past) else float(y[-1] * s)
-
-    def kernel_fields(self) -> dict[str, object]:
-        """The :data:`~railfmu.contact.geometry.GEOMETRY_FIELDS` values of this geometry (SI)."""
-        return dict(self._fields)
-
-    def contact(self, y: float) -> tuple[float, float, float, float]:
-        """Rolling radii [m] and contact angles [rad] ``(r_L, r_R, delta_L, delta_R)`` at shift ``y`` [m]
-        (the kernel :func:`~railfmu.contact.geometry.wheelset_geometry_lr`, run as Python)."""
-        return python(wheelset_geometry_lr)(self._row, float(y), float(y))
-
-    def rise(self, y: float) -> tuple[float, float]:
-        """Rise [m] of the left and the right axle end at shift ``y`` (0 centred)."""
-        return python(wheelset_rise_lr)(self._row, float(y), float(y))
-
-    def roll(self, y: float) -> float:
-        """Kinematic roll [rad] at shift ``y`` (left side up > 0): the search's roll."""
-        hL, hR = self.rise(y)
-        return (hL - hR) / (2.0 * self.a_half)
-
-    def flange_force(self, y: float) -> float:
-        """No flange spring: 0 N (the flange acts through the contact angle)."""
-        return 0.0
+        self._set_table(float(y[0] * s), float((y[-1] - y[0]) * s / (n - 1)), (r_L - self.r0 / s) * s, delta_L, h)
 
     def __repr__(self) -> str:
         return f"WheelsetTable({self.name!r}, r0={self.r0!r}, a_half={self.a_half!r}, scale={self.scale!r})"
@@ -402,6 +420,7 @@ def equivalent_conicity_en15302(delta_r_func: Callable[[float], float], amplitud
     return e0 * r0 * (2 * math.pi / lam) ** 2
 
 
-__all__ = ["R0_DEFAULT", "E0", "FLANK_ANGLE", "MODEL_GEOMETRIES", "MODEL_DU", "MODEL_DY", "MODEL_Y_MAX", "WheelsetTable", "model_geometry",
+__all__ = ["R0_DEFAULT", "E0", "FLANK_ANGLE", "MODEL_GEOMETRIES", "MODEL_DU", "MODEL_DY", "MODEL_Y_MAX", "WheelTable",
+           "WheelsetTable", "model_geometry",
            "rigid_columns", "standard_geometry", "RigidWheelset", "RigidContact", "ContactTable",
            "rigid_table", "tabulated_table", "equivalent_conicity_en15302"]

@@ -69,6 +69,9 @@ GEOMETRY_OPTION = Option("geometry", "wheel-rail contact geometry: G1 cone on kn
                                      "tread/flange-root/flange profile (model_spec.md 0.5), or the S1002 wheel "
                                      "on the 60E1 rail inclined 1:40 or 1:20 (contact table, docs/track.md)",
                          ("G1", "G0", "G2", "S1002-60E1-1:40", "S1002-60E1-1:20"), "G1")
+#: Bogie12's geometry switch: the shared choices and ``table_file``, an externally computed contact table
+#: (railfmu.contact.external_table) named by the String parameter ``contact_table_file``.
+TABLE_FILE_GEOMETRY = "table_file"
 
 
 @dataclass(frozen=True)

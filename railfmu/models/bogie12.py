@@ -77,15 +77,17 @@ from typing import ClassVar, Mapping
 import numpy as np
 
 from .. import jit
-from ..contact.contact_table import MODEL_GEOMETRIES, model_geometry
+from ..contact.contact_table import MODEL_GEOMETRIES, WheelTable, model_geometry
+from ..contact.external_table import ExternalTableGeometry
 from ..contact.geometry import (GEOMETRY_FIELDS, ConeFlangeSpring, ConeKnifeEdge, GeometryKind, PiecewiseProfile,
                                 flange_force_lr, wheelset_geometry_lr, wheelset_rise_lr)
 from ..contact.kalker import kalker_forces
 from ..contact.saturation import SaturationCode, saturate_wheelset, saturation_code
 from ..errors import ModelError, ParameterError
+from ..parameters import ParameterSet
 from ..units import G_ACC
 from . import _fast
-from .base import GEOMETRY_OPTION, MAX_SPEED, Model, Option, Var
+from .base import GEOMETRY_OPTION, MAX_SPEED, TABLE_FILE_GEOMETRY, FileParameter, Model, Option, Var
 from .suspension import Element, assemble, imposed_force_matrix
 
 # ---------------------------------------------------------------- variable tables
@@ -630,7 +632,8 @@ class Bogie12(_fast.CompiledKernels, Model):
     normal_contact : ``"penalty"`` (N-B, default), ``"constrained"`` (N-A), ``"paper"`` (N-P)
     saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"she"``
         (Shen-Hedrick-Elkins as DYTSI applies it: no spin moment), ``"linear"``
-    geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``
+    geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``,
+        ``"table_file"`` (the contact table file ``contact_table_file``, railfmu.contact.external_table)
     yaw_curvature : ``"corrected"`` (default), ``"paper"``
 
     Notes
@@ -705,7 +708,9 @@ class Bogie12(_fast.CompiledKernels, Model):
                              "Polach per wheel, Shen-Hedrick-Elkins per wheel without spin moment (as DYTSI), "
                              "or none (linear creep)",
                ("per_wheel", "wheelset_average", "polach", "she", "linear"), "per_wheel"),
-        GEOMETRY_OPTION,
+        Option(GEOMETRY_OPTION.name, GEOMETRY_OPTION.description + ", or an externally computed contact table "
+               "read from the file contact_table_file (table_file, docs/contact.md)",
+               GEOMETRY_OPTION.choices + (TABLE_FILE_GEOMETRY,), GEOMETRY_OPTION.default),
         Option("yaw_curvature", "curvature in the primary yaw and lateral deflections: corrected "
                                 "(local track tangent and versine, model_spec.md 1.7) or paper-literal (none)",
                ("corrected", "paper"), "corrected"),
@@ -715,6 +720,15 @@ class Bogie12(_fast.CompiledKernels, Model):
                                 "CarBody FMU; W_ext then only preloads the wheels)",
                ("wheelsets", "port"), "wheelsets"),
     )
+
+    FILES: ClassVar[tuple[FileParameter, ...]] = (
+        FileParameter("contact_table_file", "externally computed wheel-rail contact table (CSV, docs/contact.md "
+                                            "'External contact tables'); used with geometry = table_file"),
+    )
+
+    def __init__(self, params: ParameterSet | str | None = None, *, contact_table_file: str = "", **options: str):
+        self.contact_table_file = str(contact_table_file or "")
+        super().__init__(params, **options)
 
     #: Beyond these the bogie has left the rails (|y| of 50 mm is past the flange on any
     #: profile) or the integration is diverging; used by check_state.
@@ -754,6 +768,12 @@ class Bogie12(_fast.CompiledKernels, Model):
             self.geometry = ConeFlangeSpring(v["r0"], v["lam"], v["a"], v["d_f"], v["k_f"], v["eps_f"])
         elif g in MODEL_GEOMETRIES:
             self.geometry = model_geometry(g, v["r0"], v["a"])
+        elif g == TABLE_FILE_GEOMETRY:
+            if not self.contact_table_file:
+                raise ParameterError(f"model {self.name!r}: geometry 'table_file' needs the contact table file; "
+                                     f"give contact_table_file (a CSV of docs/contact.md, e.g. "
+                                     f"railfmu.contact.external_table.DYTSI_TABLE)")
+            self.geometry = ExternalTableGeometry(self.contact_table_file, v["r0"], v["a"])
         else:
             for k in ("d2", "lam_r", "delta_f"):
                 if k not in p:
@@ -767,9 +787,12 @@ class Bogie12(_fast.CompiledKernels, Model):
             self.geometry = PiecewiseProfile(v["r0"], v["lam"], v["a"], v["d_f"], p["d2"], p["lam_r"],
                                              p["delta_f"])
         # flange contact (the flange_* outputs): beyond the clearance, or beyond the table's jump onto the flank
-        self._d_flange = self.geometry.flange_onset if g in MODEL_GEOMETRIES else v["d_f"]
+        self._d_flange = self.geometry.flange_onset if isinstance(self.geometry, WheelTable) else v["d_f"]
 
         # saturation
+        if self.contact_table_file and g != TABLE_FILE_GEOMETRY:
+            raise ParameterError(f"model {self.name!r}: contact_table_file = {self.contact_table_file!r} is given but "
+                                 f"geometry = {g!r}; set geometry = 'table_file' or drop the file")
         self._sat_mode = self.options["saturation"]
         self._normal = self.options["normal_contact"]
 

@@ -165,6 +165,8 @@ class Vehicle(_fast.CompiledKernels, Model):
         :func:`vehicle_w_ext`.
     carbody : ParameterSet or str
         The car body's set (default :attr:`CarBody.default_parameter_set`).
+    contact_table_file : str
+        Bogie12's contact table file (with ``geometry = "table_file"``).
     **options
         Bogie12's options (``normal_contact``, ``saturation``, ``geometry``, ``yaw_curvature``);
         ``car_body_load`` is ``"port"``.
@@ -194,17 +196,21 @@ class Vehicle(_fast.CompiledKernels, Model):
         **CarBody.STATE_LIMITS, **{f"{s}_{k}": (FRAME_TRAVEL_UNDER_CAR_BODY if k == "yt" else v)
                                    for s in ("front", "rear") for k, v in Bogie12.STATE_LIMITS.items()}}
 
+    FILES = Bogie12.FILES
+
     def __init__(self, params: ParameterSet | str | None = None, carbody: ParameterSet | str | None = None,
-                 **options: str):
+                 *, contact_table_file: str = "", **options: str):
         if isinstance(carbody, str) or carbody is None:
             carbody = get_parameter_set(carbody or CarBody.default_parameter_set)
         self.carbody_params = carbody
+        self.contact_table_file = str(contact_table_file or "")
         super().__init__(params, **options)
 
     def setup(self) -> None:
         w_ext = vehicle_w_ext(self.params, self.carbody_params)
         self.bogie_params = self.params.with_overrides({"W_ext": w_ext}, source="derived: vehicle_w_ext")
-        self.bogie = Bogie12(self.bogie_params, car_body_load="port", **self.options)
+        self.bogie = Bogie12(self.bogie_params, car_body_load="port", contact_table_file=self.contact_table_file,
+                             **self.options)
         self.carbody = CarBody(self.carbody_params)
         self.W_ext = w_ext
         # the start values of the curvature and cant inputs are the bogie set's (Cheng's 6250 m curve)
