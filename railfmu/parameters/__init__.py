@@ -14,6 +14,7 @@ from ..errors import nearest
 from .anyakwo2012 import SIGMA_RIG, anyakwo2012_full, anyakwo2012_rig
 from .base import Field, ParameterSet, Range
 from .carbody import carbody_mpe2019
+from .cooperrider import carbody_cooperrider, cooperrider
 from .cheng2012 import cheng2012
 from .earthquake import earthquake_default
 from .track_irregularity import track_irregularity_default
@@ -35,6 +36,8 @@ _REGISTRY: dict[str, Callable[[], ParameterSet]] = {
     "earthquake": earthquake_default,
     "track_irregularity": track_irregularity_default,
     "carbody_mpe2019": carbody_mpe2019,
+    "cooperrider": cooperrider,
+    "carbody_cooperrider": carbody_cooperrider,
 }
 
 

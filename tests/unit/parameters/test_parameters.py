@@ -85,7 +85,7 @@ def test_unknown_set_lists_valid_names():
         get_parameter_set("cheng2013")
     assert str(e.value) == ("unknown parameter set 'cheng2013' (did you mean 'cheng2012'?); valid names: "
                             "cheng2012, anyakwo2012_full, anyakwo2012_rig, anyakwo2012_rig_physical, track_layout, earthquake, "
-                            "track_irregularity, carbody_mpe2019")
+                            "track_irregularity, carbody_mpe2019, cooperrider, carbody_cooperrider")
 
 
 def test_unknown_field_gives_nearest_names():
