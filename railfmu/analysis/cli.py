@@ -54,14 +54,23 @@ def vehicle_rows(params_name: str | None, overrides: dict, definitions: tuple[st
     if any(d != "linear" for d in definitions):
         raise RailFmuError("for --model vehicle only --definition linear is available (eigenvalues on tangent track)")
     ps = get_parameter_set(params_name or Vehicle.default_parameter_set).with_overrides(overrides)
-    cb = get_parameter_set(carbody or CarBody.default_parameter_set)
-    v = Vehicle(ps, cb, geometry="G0")
+    if ps.name == "cooperrider":
+        # DYTSI's car runs as DYTSI runs it: its car body, its contact table and its creep law
+        from .cooperrider import OPTIONS
+        from ..contact.external_table import DYTSI_TABLE
+        cb = get_parameter_set(carbody or "carbody_cooperrider")
+        v = Vehicle(ps, cb, contact_table_file=str(DYTSI_TABLE), **OPTIONS)
+        options, rows = "geometry table_file (DYTSI RSGEO.dat), saturation she, centred state", []
+    else:
+        cb = get_parameter_set(carbody or CarBody.default_parameter_set)
+        v = Vehicle(ps, cb, geometry="G0")
+        options = "geometry G0, centred state"
+        rows = bogie12_rows(ps.name, overrides, definitions, v_range)
+        rows[0]["case"] = f"{ps.name} bogie alone, tangent track"
     cs = vehicle_critical_speed(v, v_range[0], v_range[1])
-    rows = bogie12_rows(ps.name, overrides, definitions, v_range)
-    rows[0]["case"] = f"{ps.name} bogie alone, tangent track"
     rows.append({"case": f"{ps.name} under {cb.name}, tangent track", "parameter_set": ps.name, "carbody": cb.name,
                  "definition": "linear", "V_cr_m_s": cs.V, "V_cr_km_h": to_kmh(cs.V), "frequency_Hz": cs.frequency,
-                 "wavelength_m": cs.wavelength, "tolerance_m_s": 1e-3, "options": "geometry G0, centred state",
+                 "wavelength_m": cs.wavelength, "tolerance_m_s": 1e-3, "options": options,
                  "modes_at_V_cr": mode_table(vehicle_modes(v, cs.V)), "paper_m_s": None})
     return rows
 

@@ -25,6 +25,8 @@ column           required  meaning
 ``c11``, ``c22``,no        Kalker's coefficients at that ellipse (dimensionless)
 ``c23``
 ``y_w``          no        lateral position of the contact on the wheel, from the wheelset's centre
+``z_r``          no        height of the contact point on the rail (DYTSI's ``Krz``); with it, and without
+                           ``roll``, the axle-end rise is ``r + z_r`` over its centred value
 ===============  ========  ==================================================================================
 
 Checks (:func:`read_contact_table`): the units of every column, finite numbers, ``y`` strictly increasing
@@ -75,6 +77,7 @@ COLUMNS = (
     Column("a", "m", "a length", required=False), Column("b", "m", "a length", required=False),
     Column("c11", "1", "a number", required=False), Column("c22", "1", "a number", required=False),
     Column("c23", "1", "a number", required=False), Column("y_w", "m", "a length", required=False),
+    Column("z_r", "m", "a length", required=False),
 )
 #: Largest difference [m] between a table's ``r_R(y)`` and ``r(-y)`` accepted as the mirror image (the
 #: printed precision of a table of radii in mm to 4 decimals).
@@ -99,6 +102,7 @@ class ExternalContactTable:
     c22: np.ndarray | None
     c23: np.ndarray | None
     y_w: np.ndarray | None
+    z_r: np.ndarray | None
     #: the file's comment lines (its provenance), without the ``#``
     header: tuple[str, ...]
 
@@ -174,7 +178,7 @@ def read_contact_table(path: str | Path) -> ExternalContactTable:
                          f"give the table on both sides of the centred wheelset (y > 0 towards this wheel's flange)")
     tab = ExternalContactTable(
         str(path), y, cols["r"], cols["delta"], cols.get("roll"), cols.get("N"), cols.get("a"), cols.get("b"),
-        cols.get("c11"), cols.get("c22"), cols.get("c23"), cols.get("y_w"),
+        cols.get("c11"), cols.get("c22"), cols.get("c23"), cols.get("y_w"), cols.get("z_r"),
         tuple(t.strip()[1:].strip() for t in read_lines(path, WHAT) if t.strip().startswith("#")))
     # restoring: the wheel that moves towards its flange rolls on the larger radius
     probe = np.linspace(0.0, min(tab.y_max, 2e-3), 9)[1:]
@@ -204,7 +208,9 @@ class ExternalTableGeometry(WheelTable):
     The table is resampled to ``n`` points (at most :data:`~railfmu.contact.geometry.NTAB`) over
     ``|y| <= y_max`` of the file. The rolling-radius rise is counted from the model's ``r0``: ``r(y) - r(0)``,
     so that the model's nominal radius stays its parameter's. The axle-end rise is the table's roll, when it
-    has one, as ``a_half roll(y)`` plus the bounce ``(r(y) + r(-y))/2 - r(0)``, else the knife-edge ``r - r(0)``.
+    has one, as ``a_half roll(y)`` plus the bounce ``(r(y) + r(-y))/2 - r(0)``; else, with the rail contact height
+    ``z_r``, the rigid rise ``r + z_r`` over its centred value (the contact on the rail's gauge face lies below the
+    rail's top); else the knife-edge ``r - r(0)``.
 
     Parameters
     ----------
@@ -234,6 +240,9 @@ class ExternalTableGeometry(WheelTable):
             roll = roll - float(np.interp(0.0, t.y, t.roll))
             bounce = 0.5 * (r + r[::-1]) - r_c
             rise = bounce + self.a_half * roll
+        elif t.z_r is not None:
+            z = np.interp(ys, t.y, t.z_r)
+            rise = (r + z) - (r_c + float(np.interp(0.0, t.y, t.z_r)))
         else:
             rise = r - r_c
         self._set_table(float(ys[0]), float(ys[1] - ys[0]), r - r_c, delta, rise)
@@ -245,9 +254,11 @@ class ExternalTableGeometry(WheelTable):
 # ------------------------------------------------------------------ DYTSI's RSGEO.dat
 #: DYTSI's RSGEO.dat columns (0-based) in railfmu's names; DYTSI's own names are the file's quoted header:
 #: rh(51) = y, Normalforce = N, DATAN(TANDJA(1,1)) = delta, a(1,1) = a, b(1,1) = b, BJA(2,1,1)+0,75 = y_w,
-#: R0J(1,1) = r, c11, c22, c23; BJA(3,1,1) (the contact's vertical position), Penetration and the last
-#: column are not carried over.
-DYTSI_COLUMNS = {"y": 0, "N": 1, "delta": 2, "a": 3, "b": 4, "y_w": 5, "r": 6, "c11": 7, "c22": 8, "c23": 9}
+#: R0J(1,1) = r, c11, c22, c23, BJA(3,1,1) = z_r (DYTSI's RSG_Krz, the rail contact point's height,
+#: src/GeneralModel/RSGEOTable.h); Penetration and the last column (RSG_Kry, computed at run time) are not
+#: carried over.
+DYTSI_COLUMNS = {"y": 0, "N": 1, "delta": 2, "a": 3, "b": 4, "y_w": 5, "r": 6, "c11": 7, "c22": 8, "c23": 9,
+                 "z_r": 10}
 DYTSI_NCOL = 13
 
 
@@ -292,16 +303,16 @@ def convert_dytsi_rsgeo(src: str | Path, dst: str | Path, provenance: str = "", 
     head = ["railfmu contact table (railfmu.contact.external_table; docs/contact.md, 'External contact tables')",
             f"converted from DYTSI RSGEO file {Path(src).name} by railfmu.contact.external_table.convert_dytsi_rsgeo",
             "DYTSI columns: rh(51) -> y, R0J(1,1) -> r, DATAN(TANDJA(1,1)) -> delta, Normalforce -> N, a(1,1) -> a,",
-            "b(1,1) -> b, c11, c22, c23, BJA(2,1,1)+0,75 -> y_w; BJA(3,1,1) and Penetration not carried over"]
+            "b(1,1) -> b, c11, c22, c23, BJA(2,1,1)+0,75 -> y_w, BJA(3,1,1) -> z_r; Penetration not carried over"]
     head += [p for p in provenance.splitlines() if p.strip()]
     lines = [f"# {h}" for h in head]
-    lines.append("y [mm], r [m], delta [rad], N [N], a [mm], b [mm], c11 [1], c22 [1], c23 [1], y_w [m]")
+    lines.append("y [mm], r [m], delta [rad], N [N], a [mm], b [mm], c11 [1], c22 [1], c23 [1], y_w [m], z_r [mm]")
     for i in keep:
         y = cols["y"][i]
         y = 0.0 if abs(y) < 1e-12 else y          # DYTSI writes its centred row as -5.2e-16 m
         lines.append(f"{y * 1e3:.4f}, {cols['r'][i]:.8f}, {cols['delta'][i]:.8e}, {cols['N'][i]:.6e}, "
                      f"{cols['a'][i] * 1e3:.6f}, {cols['b'][i] * 1e3:.6f}, {cols['c11'][i]:.8f}, "
-                     f"{cols['c22'][i]:.8f}, {cols['c23'][i]:.8f}, {cols['y_w'][i]:.8f}")
+                     f"{cols['c22'][i]:.8f}, {cols['c23'][i]:.8f}, {cols['y_w'][i]:.8f}, {cols['z_r'][i] * 1e3:.6f}")
     Path(dst).write_text("\n".join(lines) + "\n", encoding="utf-8")
     read_contact_table(dst)       # what was written passes the checks
     return len(keep)

@@ -147,6 +147,18 @@ def cooperrider() -> ParameterSet:
         fields)
 
 
+V4, K5, M_C = 0.3096, 333300.0, 44388.0
+
+
+def _h_c(g: float = 9.81) -> float:
+    """The pivot height [m] below the car body's CG at which railfmu's car body (vertical and lateral secondary
+    forces at one point) rolls under a lateral load as DYTSI's does (lateral springs at d = h2 - s2, vertical
+    springs at v4 below the CG): ``F h/(K - m g h) = F d/(K - m g v4)``."""
+    d = H2 - S2
+    K = 4.0 * K5 * S3 ** 2
+    return d * K / (K + M_C * g * (d - V4))
+
+
 def carbody_cooperrider() -> ParameterSet:
     """The parameter set ``carbody_cooperrider``: the car body of DYTSI's Cooperrider car."""
     fields = [
@@ -158,12 +170,14 @@ def carbody_cooperrider() -> ParameterSet:
           CPP + ", car body: Iy"),
         P("I_cz", 5.0e5, "kg.m2", "car-body yaw moment of inertia about its centre of gravity", "(0, 1e9]",
           CPP + ", car body: Iz"),
-        P("h_c", H2 - S2, "m", "height of the car body's centre of gravity above the pivots: DYTSI's secondary "
-          "lateral springs and dampers, which end on the car body at z = -(h2 - s2)", "[0, 5]",
-          "derived: " + XML + ": h2 - s2; " + CPP + ", secondary lateral springs"),
+        P("h_c", _h_c(), "m", "height of the car body's centre of gravity above the pivots: the height that gives "
+          "railfmu's car body DYTSI's quasi-static roll per unit lateral load, d K/(K + m g (d - v4)) with DYTSI's "
+          "lateral springs d = h2 - s2 = 0.900 m and vertical springs v4 = 0.310 m below the CG and the roll "
+          "stiffness K = 4 k5 s3^2 (docs/decisions.md, 'The Cooperrider car')", "[0, 5]",
+          "derived: " + XML + ": h2, s2, v4, k5, s3; " + CPP + ", car body mass and the secondary springs' points"),
         P("l_c", U1, "m", "bogie semi-spacing: half the distance between the pivots", "(0, 50]",
           XML + ": u1 (frames at x = +-u1)"),
-        P("h_floor", H2 - S2, "m", "height of the car body's centre of gravity above the floor points", "[0, 5]",
+        P("h_floor", _h_c(), "m", "height of the car body's centre of gravity above the floor points", "[0, 5]",
           "assumption: DYTSI has no floor points; at the pivots' height, as carbody_mpe2019"),
         P("l_floor", U1, "m", "distance of the floor points above the bogies from the car body's centre", "[0, 50]",
           "assumption: above the bogie centres (= l_c), where EN 12299 and EN 14363 place the accelerometers"),

@@ -40,7 +40,7 @@ def test_shipped_table_is_the_excerpt_of_dytsi_rows_converted_exactly():
     """Independent of the converter: DYTSI's rows parsed by numpy against the shipped CSV parsed by numpy."""
     raw = np.loadtxt(DYTSI_EXCERPT, comments=("#", '"'))
     csv = np.loadtxt(DYTSI_TABLE, delimiter=",", comments="#", skiprows=15)
-    assert raw.shape == (79, 13) and csv.shape == (79, 10)
+    assert raw.shape == (79, 13) and csv.shape == (79, 11)
     raw_y = np.where(np.abs(raw[:, 0]) < 1e-12, 0.0, raw[:, 0])
     assert csv[:, 0] * 1e-3 == pytest.approx(raw_y, abs=5e-8)       # y, printed to 1e-4 mm
     assert csv[:, 1] == pytest.approx(raw[:, 6], abs=5e-9)           # r = R0J
@@ -49,6 +49,7 @@ def test_shipped_table_is_the_excerpt_of_dytsi_rows_converted_exactly():
     assert csv[:, 4] * 1e-3 == pytest.approx(raw[:, 3], rel=1e-6)    # a
     assert csv[:, 5] * 1e-3 == pytest.approx(raw[:, 4], rel=1e-6)    # b
     assert csv[:, 6:9] == pytest.approx(raw[:, 7:10], rel=1e-8)      # c11, c22, c23
+    assert csv[:, 10] * 1e-3 == pytest.approx(raw[:, 10], abs=5e-10)  # z_r = BJA(3,1,1), DYTSI's Krz
     # the DYTSI rows are 0.01 mm apart in the original: every shift is a whole number of 0.01 mm
     assert np.allclose(np.round(raw_y * 1e5), raw_y * 1e5, atol=1e-6)
 
@@ -97,6 +98,18 @@ def test_cone_table_as_geometry_equals_the_cone():
         assert dL == pytest.approx(math.atan(0.05), abs=1e-9) and dR == pytest.approx(math.atan(0.05), abs=1e-9)
         assert g.roll(y) == pytest.approx(cone.roll(y), abs=1e-12)     # knife edge: (r_L - r_R)/(2 a)
     assert g.flange_onset == pytest.approx(0.010)                       # no flank in a cone: the table's end
+
+
+def test_rail_contact_height_sets_the_rigid_axle_end_rise():
+    """DYTSI's table: the axle end rises by r + z_r over its centred value; on the flank (9 mm) the contact lies
+    10.3 mm down the rail's gauge face, so the rise is 4.44 mm where the knife edge r - r(0) would give 14.7 mm."""
+    t = read_contact_table(DYTSI_TABLE)
+    g = ExternalTableGeometry(t, 0.425, 0.75)
+    want = (t.at("r", 0.009) + t.at("z_r", 0.009)) - (t.at("r", 0.0) + t.at("z_r", 0.0))
+    assert want == pytest.approx(4.44e-3, abs=0.01e-3)
+    assert g.rise(0.009)[0] == pytest.approx(want, abs=1e-4)     # (the resampled grid cuts the kink at 9 mm)
+    assert g.rise(0.009)[1] == pytest.approx((t.at("r", -0.009) + t.at("z_r", -0.009))
+                                             - (t.at("r", 0.0) + t.at("z_r", 0.0)), abs=2e-6)
 
 
 def test_roll_column_sets_the_axle_end_rise(tmp_path):

@@ -45,7 +45,7 @@ BOGIE = {
 CARBODY = {
     "m_c": (D["car body mass"], "car body mass"), "I_cx": (D["car body Ix"], "car body Ix"),
     "I_cy": (D["car body Iy"], "car body Iy"), "I_cz": (D["car body Iz"], "car body Iz"),
-    "l_c": (D["u1"], "u1"), "h_c": (D["h2"] - D["s2"], "h2, s2"),
+    "l_c": (D["u1"], "u1"),
 }
 
 
@@ -119,3 +119,15 @@ def test_lateral_and_vertical_planes_decouple_so_a_frame_pitch_cannot_change_the
     other = [m for m in vehicle_modes(heavy, 50.0) if m.name == "hunting"][0].eigenvalue
     assert abs(other - base) < 1e-6 * abs(base)
     assert math.isfinite(base.real)
+
+
+def test_pivot_height_gives_dytsis_quasi_static_roll_under_lateral_load():
+    """railfmu's car body (secondary forces at one pivot, h_c below the CG) against DYTSI's (lateral springs at
+    h2 - s2, vertical springs at v4 below the CG): the same roll angle per newton of lateral load,
+    F h/(K - m g h) = F d/(K - m g v4) with K = 4 k5 s3^2 over both bogies."""
+    h = get_parameter_set("carbody_cooperrider")["h_c"]
+    m_g = D["car body mass"] * 9.81
+    K = 4 * D["k5"] * D["s3"] ** 2
+    d, v4 = D["h2"] - D["s2"], 0.3096
+    assert h / (K - m_g * h) == pytest.approx(d / (K - m_g * v4), rel=1e-12)
+    assert v4 < h < d
