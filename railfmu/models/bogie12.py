@@ -705,9 +705,9 @@ class Bogie12(_fast.CompiledKernels, Model):
                                  "constant loads (N-P), model_spec.md 0.6",
                ("penalty", "constrained", "paper"), "penalty"),
         Option("saturation", "creep saturation: heuristic per wheel, heuristic wheelset-averaged (Cheng), "
-                             "Polach per wheel, Shen-Hedrick-Elkins per wheel without spin moment (as DYTSI), "
-                             "or none (linear creep)",
-               ("per_wheel", "wheelset_average", "polach", "she", "linear"), "per_wheel"),
+                             "Polach per wheel, none (linear creep), or Shen-Hedrick-Elkins per wheel without spin "
+                             "moment (as DYTSI)",
+               ("per_wheel", "wheelset_average", "polach", "linear", "she"), "per_wheel"),
         Option(GEOMETRY_OPTION.name, GEOMETRY_OPTION.description + ", or an externally computed contact table "
                "read from the file contact_table_file (table_file, docs/contact.md)",
                GEOMETRY_OPTION.choices + (TABLE_FILE_GEOMETRY,), GEOMETRY_OPTION.default),
