@@ -3,7 +3,8 @@ contact_table_file String parameter, Shen-Hedrick-Elkins saturation): its linear
 API's. At a speed below and one above the API's critical speed (railfmu.analysis.cooperrider.linear_critical_speed)
 the growth rate of the leading wheelset's envelope in the co-simulation equals the one-piece vehicle's, measured
 the same way (within 10 %), and has the sign of the hunting eigenvalue's real part (and its size within 25 %: above the
-critical speed the 10 Hz cycle saturates at about 0.4 mm, so a 6 s envelope under-reads the linear rate), so the
+critical speed the 10 Hz motion grows more slowly than its linear rate once it passes 0.3 mm, so a 6 s
+envelope under-reads it), so the
 sign change, the FMUs' critical speed, lies where the API puts it."""
 from __future__ import annotations
 
