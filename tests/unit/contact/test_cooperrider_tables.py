@@ -31,3 +31,19 @@ def test_at_1440_mm_gauge_railfmus_table_flanks_with_dytsis_but_does_not_match_i
     assert wide.flank_onset_m == pytest.approx(dytsi.flank_onset_m, abs=0.1e-3)
     assert np.max(np.abs(np.subtract(wide.conicity[2:], dytsi.conicity[2:]))) < 0.02      # 4-6 mm
     assert wide.conicity[1] - dytsi.conicity[1] > 0.015                                    # 3 mm: 0.067 vs 0.047
+
+
+def test_point_by_point_at_1440_mm_except_between_2_and_4_mm():
+    """docs/contact.md's table: railfmu's rigid search at 1440 mm gauge (1360 mm flange backs, r0 = 0.425 m)
+    against DYTSI's table, the left wheel's radius rise and contact angle."""
+    from railfmu.contact.contact_table import RigidWheelset
+    from railfmu.contact.external_table import DYTSI_TABLE, read_contact_table
+    t = read_contact_table(DYTSI_TABLE)
+    w = RigidWheelset("1:40", 1.440, 0.425, du=1e-5)
+    r0 = w.contact(0.0).r_L
+    for y in (-6e-3, -3e-3, -1e-3, 1e-3, 5e-3, 6e-3, 7e-3, 8e-3, 9e-3):
+        c = w.contact(y)
+        assert c.r_L - r0 == pytest.approx(t.at("r", y) - t.at("r", 0.0), abs=0.12e-3 if y < 9e-3 else 1.1e-3), y
+        assert c.delta_L == pytest.approx(t.at("delta", y), abs=0.02), y
+    c = w.contact(3e-3)
+    assert (c.r_L - r0) - (t.at("r", 3e-3) - t.at("r", 0.0)) > 0.25e-3          # 0.60 against 0.29 mm
