@@ -95,7 +95,7 @@ def test_a_choice_is_given_by_name_or_number_and_an_unknown_name_is_refused(fmus
     assert refused(["run", str(p), "--out", str(tmp_path / "out")], capsys) == (
         f"{p}: fmus.bogie.parameters: geometry = 'S1002-60E1-1:30' is not a choice of geometry of FMU instance "
         f"'bogie' (Bogie12.fmu) (did you mean 'S1002-60E1-1:40', 'S1002-60E1-1:20'?); give one of 'G1', 'G0', "
-        f"'G2', 'S1002-60E1-1:40', 'S1002-60E1-1:20' or its number 0-4")
+        f"'G2', 'S1002-60E1-1:40', 'S1002-60E1-1:20', 'table_file' or its number 0-5")
     p = scenario(tmp_path, bogie='K_px = "soft"')
     assert "K_px = 'soft'" in refused(["run", str(p), "--out", str(tmp_path / "out")], capsys)
 
