@@ -84,15 +84,17 @@ from typing import ClassVar, Mapping
 import numpy as np
 
 from .. import jit
-from ..contact.contact_table import MODEL_GEOMETRIES, model_geometry
+from ..contact.contact_table import MODEL_GEOMETRIES, WheelTable, model_geometry
+from ..contact.external_table import ExternalTableGeometry
 from ..contact.geometry import (GEOMETRY_FIELDS, ConeFlangeSpring, ConeKnifeEdge, GeometryKind, PiecewiseProfile,
                                 flange_force_lr, wheelset_geometry_lr, wheelset_rise_lr)
 from ..contact.kalker import kalker_forces
 from ..contact.saturation import SaturationCode, saturate_wheelset, saturation_code
 from ..errors import ModelError, ParameterError
+from ..parameters import ParameterSet
 from ..units import G_ACC
 from . import _fast
-from .base import GEOMETRY_OPTION, MAX_SPEED, Model, Option, Var
+from .base import GEOMETRY_OPTION, MAX_SPEED, TABLE_FILE_GEOMETRY, FileParameter, Model, Option, Var
 from .suspension import Element, assemble, imposed_force_matrix
 
 # ---------------------------------------------------------------- variable tables
@@ -741,8 +743,10 @@ class Bogie12(_fast.CompiledKernels, Model):
     Options
     -------
     normal_contact : ``"penalty"`` (N-B, default), ``"constrained"`` (N-A), ``"paper"`` (N-P)
-    saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"linear"``
-    geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``
+    saturation : ``"per_wheel"`` (default), ``"wheelset_average"`` (Cheng), ``"polach"``, ``"she"``
+        (Shen-Hedrick-Elkins as DYTSI applies it: no spin moment), ``"linear"``
+    geometry : ``"G1"`` (default), ``"G0"``, ``"G2"``, ``"S1002-60E1-1:40"``, ``"S1002-60E1-1:20"``,
+        ``"table_file"`` (the contact table file ``contact_table_file``, railfmu.contact.external_table)
     yaw_curvature : ``"corrected"`` (default), ``"paper"``
     car_body_load : ``"wheelsets"`` (default), ``"port"``
     track : ``"rigid"`` (default), ``"flexible"``: a moving track mass per rail under each wheel
@@ -783,7 +787,7 @@ class Bogie12(_fast.CompiledKernels, Model):
     #: saturation option -> law of :data:`railfmu.contact.saturation.SATURATION_CODES`
     SATURATION_LAW_OF_OPTION: ClassVar[Mapping[str, str]] = {
         "per_wheel": "heuristic", "wheelset_average": "heuristic_wheelset", "polach": "polach",
-        "linear": "linear"}
+        "she": "she", "linear": "linear"}
     default_parameter_set: ClassVar[str] = "cheng2012"
 
     #: Default fixed RK4 step [s], chosen by measurement (docs/validation_cheng.md,
@@ -817,9 +821,12 @@ class Bogie12(_fast.CompiledKernels, Model):
                                  "constant loads (N-P), model_spec.md 0.6",
                ("penalty", "constrained", "paper"), "penalty"),
         Option("saturation", "creep saturation: heuristic per wheel, heuristic wheelset-averaged (Cheng), "
-                             "Polach per wheel, or none (linear creep)",
-               ("per_wheel", "wheelset_average", "polach", "linear"), "per_wheel"),
-        GEOMETRY_OPTION,
+                             "Polach per wheel, none (linear creep), or Shen-Hedrick-Elkins per wheel without spin "
+                             "moment (as DYTSI)",
+               ("per_wheel", "wheelset_average", "polach", "linear", "she"), "per_wheel"),
+        Option(GEOMETRY_OPTION.name, GEOMETRY_OPTION.description + ", or an externally computed contact table "
+               "read from the file contact_table_file (table_file, docs/contact.md)",
+               GEOMETRY_OPTION.choices + (TABLE_FILE_GEOMETRY,), GEOMETRY_OPTION.default),
         Option("yaw_curvature", "curvature in the primary yaw and lateral deflections: corrected "
                                 "(local track tangent and versine, model_spec.md 1.7) or paper-literal (none)",
                ("corrected", "paper"), "corrected"),
@@ -830,6 +837,15 @@ class Bogie12(_fast.CompiledKernels, Model):
                ("wheelsets", "port"), "wheelsets"),
         TRACK_OPTION,
     )
+
+    FILES: ClassVar[tuple[FileParameter, ...]] = (
+        FileParameter("contact_table_file", "externally computed wheel-rail contact table (CSV, docs/contact.md "
+                                            "'External contact tables'); used with geometry = table_file"),
+    )
+
+    def __init__(self, params: ParameterSet | str | None = None, *, contact_table_file: str = "", **options: str):
+        self.contact_table_file = str(contact_table_file or "")
+        super().__init__(params, **options)
 
     #: Beyond these the bogie has left the rails (|y| of 50 mm is past the flange on any
     #: profile) or the integration is diverging; used by check_state.
@@ -871,6 +887,12 @@ class Bogie12(_fast.CompiledKernels, Model):
             self.geometry = ConeFlangeSpring(v["r0"], v["lam"], v["a"], v["d_f"], v["k_f"], v["eps_f"])
         elif g in MODEL_GEOMETRIES:
             self.geometry = model_geometry(g, v["r0"], v["a"])
+        elif g == TABLE_FILE_GEOMETRY:
+            if not self.contact_table_file:
+                raise ParameterError(f"model {self.name!r}: geometry 'table_file' needs the contact table file; "
+                                     f"give contact_table_file (a CSV of docs/contact.md, e.g. "
+                                     f"railfmu.contact.external_table.DYTSI_TABLE)")
+            self.geometry = ExternalTableGeometry(self.contact_table_file, v["r0"], v["a"])
         else:
             for k in ("d2", "lam_r", "delta_f"):
                 if k not in p:
@@ -884,9 +906,12 @@ class Bogie12(_fast.CompiledKernels, Model):
             self.geometry = PiecewiseProfile(v["r0"], v["lam"], v["a"], v["d_f"], p["d2"], p["lam_r"],
                                              p["delta_f"])
         # flange contact (the flange_* outputs): beyond the clearance, or beyond the table's jump onto the flank
-        self._d_flange = self.geometry.flange_onset if g in MODEL_GEOMETRIES else v["d_f"]
+        self._d_flange = self.geometry.flange_onset if isinstance(self.geometry, WheelTable) else v["d_f"]
 
         # saturation
+        if self.contact_table_file and g != TABLE_FILE_GEOMETRY:
+            raise ParameterError(f"model {self.name!r}: contact_table_file = {self.contact_table_file!r} is given but "
+                                 f"geometry = {g!r}; set geometry = 'table_file' or drop the file")
         self._sat_mode = self.options["saturation"]
         self._normal = self.options["normal_contact"]
 
