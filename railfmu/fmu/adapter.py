@@ -222,7 +222,7 @@ class ModelSlave(Fmi2Slave):
                                                 internal_step=step, set_names=tuple(cls.parameter_sets))
         self._by_name = {s.name: s for s in self.specs}
         self._values: dict[str, Any] = {s.name: s.start for s in self.specs if s.causality == "parameter"}
-        self._explicit: set[str] = set()                    # fields set by the importer
+        self._explicit: set[str] = set()                    # fields (and solver_step) set by the importer
         self._active: dict[str, Any] = dict(self._values)   # values the current model was built with
         self._active_explicit: set[str] = set()
         self._nx = len(self.model.STATES)
@@ -350,7 +350,7 @@ class ModelSlave(Fmi2Slave):
         else:
             value = str(value)
         self._values[name] = value
-        if s.kind is Kind.FIELD:
+        if s.kind is Kind.FIELD or name == "solver_step":    # solver_step: the model's default step otherwise
             self._explicit.add(name)
         self._preview_dirty = True
         if self._mode is Mode.STEP:
@@ -407,6 +407,12 @@ class ModelSlave(Fmi2Slave):
             return str(e)
         except Exception as e:  # noqa: BLE001 - a model bug must not abort the host
             return f"the model could not be built: {type(e).__name__}: {e}"
+        # an option may ask for a shorter step than the class's (Bogie12 on flexible track): the default
+        # follows it unless the importer set solver_step
+        h_model = getattr(model, "DEFAULT_STEP", None)
+        if (isinstance(solver, RK4) and "solver_step" not in self._explicit and h_model is not None
+                and h_model < self._values["solver_step"]):
+            solver = RK4(h_model)
         self.model = model
         self._integrator = solver
         self._active = dict(self._values)

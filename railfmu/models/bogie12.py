@@ -170,8 +170,8 @@ TRACK_STATES = _TRACK_STATES + tuple(Var(f"{v.name}_dot", "m/s", f"rate of {v.na
 #: Largest |displacement| [m] and |rate| [m/s] of a track mass that is still elastic track: 20 mm, ten times the
 #: static deflection of a soft track under a 100 kN wheel.
 TRACK_STATE_LIMITS = {**{v.name: 0.02 for v in _TRACK_STATES}, **{f"{v.name}_dot": 5.0 for v in _TRACK_STATES}}
-#: RK4 step [s] an instance on flexible track recommends (its ``DEFAULT_STEP``; an FMU's ``solver_step`` default
-#: stays Bogie12's 0.5 ms, set it): the wheel on the vertical track mass through the contact stiffness is a
+#: RK4 step [s] an instance on flexible track recommends (its ``DEFAULT_STEP``; the FMU steps at it when the
+#: importer leaves ``solver_step`` alone): the wheel on the vertical track mass through the contact stiffness is a
 #: 360 Hz mode (-60 +- 2263i 1/s at 250 km/h, against the rigid track's 213 Hz), and in flange contact on the
 #: S1002 table the lateral track mass against the contact's lateral stiffness k_c tan^2(delta) is near 1.6 kHz,
 #: beyond RK4's stability at 0.5 ms and 0.25 ms (measured: the runs diverge); at 0.1 ms a 2 s run stays

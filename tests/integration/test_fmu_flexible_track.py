@@ -43,3 +43,19 @@ def test_bogie12_fmu_on_flexible_track_equals_the_direct_model(fmu_dir, fmu_name
     rigid = g.run(10, 0.005, RAILS)
     assert np.all(rigid == 0.0)
     g.close()
+
+
+def test_the_flexible_track_takes_its_own_step_unless_solver_step_is_set(fmu_dir, fmu_names):
+    """With ``track = 1`` and ``solver_step`` left alone the FMU steps at the flexible track's 0.1 ms (the same
+    run, to the bit, as ``solver_step = 1e-4``); a ``solver_step`` the importer sets is kept (0.2 ms differs)."""
+    if "Bogie12" not in fmu_names:
+        pytest.skip("Bogie12 model not available")
+    names = ["y1", "Q_L1", "rail_y_L1"]
+    runs = {}
+    for key, start in (("default", {}), ("0.1 ms", {"solver_step": 1e-4}), ("0.2 ms", {"solver_step": 2e-4})):
+        f = Fmu(fmu_dir / "Bogie12.fmu")
+        f.init(track=1, **start)
+        runs[key] = f.run(20, 0.005, names)
+        f.close()
+    assert np.array_equal(runs["default"], runs["0.1 ms"])
+    assert not np.array_equal(runs["0.2 ms"], runs["0.1 ms"])
