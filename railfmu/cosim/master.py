@@ -144,14 +144,26 @@ def locate_fmu(ref: str, fmu_dir: Path | None = None, build_missing: bool = True
         if log:
             log(f"building {ref}.fmu into {d}")
         build_all(d, names=[ref])
-    elif build_missing:
+    elif build_missing and _file_key(p) not in _CURRENT:
         from ..fmu.build import build_all, stale_reason
         why = stale_reason(p)
         if why:
             if log:
                 log(f"rebuilding {ref}.fmu in {d}: {why}")
             build_all(d, names=[ref])
+    if build_missing:
+        _CURRENT.add(_file_key(p))     # checked (or built) from this process's sources: not again
     return p
+
+
+#: Built-in FMU files (path, size, mtime) found current in this process, so that the check of a run and the
+#: run itself compare each FMU's bundle with the sources once; a file that changes is checked again.
+_CURRENT: set[tuple[str, int, int]] = set()
+
+
+def _file_key(p: Path) -> tuple[str, int, int]:
+    st = p.stat()
+    return str(p.resolve()), st.st_size, st.st_mtime_ns
 
 
 @dataclass(frozen=True)
@@ -750,13 +762,19 @@ def _quasi_static_start(sc: Scenario, n: str, inst: _Instance, b: Binding, insts
                         upstream: list[str]) -> None:
     """Set instance ``n``'s initial-state parameters to its quasi-static state at the inputs it has now."""
     from .initial import quasi_static_state
+    x0 = quasi_static_state(inst.md.modelName, {v.name: val for v, val in b.params[n].items()},
+                            _start_inputs(n, b, insts, upstream), f"{sc.where()}: fmus.{n}")
+    _set_start(sc, n, inst, x0)
+
+
+def _start_inputs(n: str, b: Binding, insts: Mapping[str, _Instance], upstream: list[str]) -> dict[str, float]:
+    """Instance ``n``'s input values at the start: its constant inputs and the outputs of the ``upstream``
+    instances (initialised before it) that feed it."""
     inputs = {v.name: float(val) for v, val in b.const_inputs[n].items()}
     for si, sv, di, dv in b.links:
         if di == n and si in upstream:
             inputs[dv.name] = insts[si].slave.getReal([sv.vr])[0]
-    x0 = quasi_static_state(inst.md.modelName, {v.name: val for v, val in b.params[n].items()}, inputs,
-                            f"{sc.where()}: fmus.{n}")
-    _set_start(sc, n, inst, x0)
+    return inputs
 
 
 def _set_start(sc: Scenario, n: str, inst: _Instance, x0: Mapping[str, float]) -> None:
@@ -774,13 +792,9 @@ def _coupled_quasi_static_start(sc: Scenario, group: list[str], b: Binding, inst
         raise ScenarioError(f"{sc.where()}: the quasi-static start of {', '.join(group)} needs the outputs of "
                             f"{', '.join(late)} first; put {'it' if len(late) == 1 else 'them'} before "
                             f"{group[0]} in scenario.order")
-    members = {}
-    for n in group:
-        inputs = {v.name: float(val) for v, val in b.const_inputs[n].items()}
-        for si, sv, di, dv in b.links:
-            if di == n and si in upstream and si not in group:
-                inputs[dv.name] = insts[si].slave.getReal([sv.vr])[0]
-        members[n] = (insts[n].md.modelName, {v.name: val for v, val in b.params[n].items()}, inputs)
+    # upstream holds no member: the members are solved before the first of them leaves initialisation
+    members = {n: (insts[n].md.modelName, {v.name: val for v, val in b.params[n].items()},
+                   _start_inputs(n, b, insts, upstream)) for n in group}
     links = [(si, sv.name, di, dv.name) for si, sv, di, dv in b.links if si in group and di in group]
     return coupled_quasi_static(members, links, f"{sc.where()}: fmus")
 
