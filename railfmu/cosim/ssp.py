@@ -37,6 +37,7 @@ from typing import Any, Callable, Mapping
 
 from ..errors import ScenarioError
 from .master import check_scenario, locate_fmu
+from .results import write_atomically
 from .scenario import Scenario
 
 NS = {
@@ -53,33 +54,6 @@ OMS_TOLERANCE = 1e-4
 
 def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
-
-
-class _Written:
-    """Write one file of the export through a temporary name beside it, renamed into place when complete: a
-    failed write (a full disk, a file-size limit) leaves no cut file under the final name and ends the export
-    with a message that names the file. ``with _Written(path) as tmp: <write tmp>``."""
-
-    def __init__(self, path: Path):
-        self.path = Path(path)
-        self.tmp = self.path.with_name(f".{self.path.name}.part")
-
-    def __enter__(self) -> Path:
-        return self.tmp
-
-    def __exit__(self, kind, e, tb) -> bool:
-        if e is None:
-            try:
-                self.tmp.replace(self.path)
-                return False
-            except OSError as err:
-                e = err
-        self.tmp.unlink(missing_ok=True)
-        if isinstance(e, OSError):
-            raise ScenarioError(f"export-ssp: writing {self.path} failed ({e.strerror or e}); nothing cut is left "
-                                f"under that name: free space or raise the file-size limit, or give another "
-                                f"--out") from None
-        return False
 
 
 def _variable_types(fmu: Path) -> dict[str, str]:
@@ -114,26 +88,39 @@ def bake_start_values(src: Path, dst: Path, values: Mapping[str, Any], types: Ma
             for child in sv:
                 if "start" in child.attrib or child.tag in ("Real", "Integer", "Boolean", "String"):
                     child.set("start", _start_text(types[name], values[name]))
-    with _Written(dst) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        for info, data in items:
-            if info.filename == "modelDescription.xml":
-                data = b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(md, encoding="utf-8")
-            elif info.filename == NATIVE_CONFIG:
-                cfg = json.loads(data)
-                cfg["guid"] = md.get("guid")
-                data = json.dumps(cfg, indent=1, ensure_ascii=False).encode()
-            elif info.filename == f"resources/{START_FILE}":
-                continue
-            z.writestr(info, data)
-        z.writestr(f"resources/{START_FILE}", json.dumps(dict(values), indent=1))
+    def write(fh) -> None:
+        with zipfile.ZipFile(fh, "w", zipfile.ZIP_DEFLATED) as z:
+            for info, data in items:
+                if info.filename == "modelDescription.xml":
+                    data = b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(md, encoding="utf-8")
+                elif info.filename == NATIVE_CONFIG:
+                    cfg = json.loads(data)
+                    cfg["guid"] = md.get("guid")
+                    data = json.dumps(cfg, indent=1, ensure_ascii=False).encode()
+                elif info.filename == f"resources/{START_FILE}":
+                    continue
+                z.writestr(info, data)
+            z.writestr(f"resources/{START_FILE}", json.dumps(dict(values), indent=1))
+    write_atomically(dst, write, binary=True)
 
 
 def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None,
                log: Callable[[str], None] | None = print) -> Path:
     """Write ``out_dir/SystemStructure.ssd`` and the FMUs under ``out_dir/fmus``; returns the .ssd path.
 
-    ``log`` receives one line per change the export makes to the scenario (None: silent).
+    ``log`` receives one line per change the export makes to the scenario (None: silent). Every file is
+    written through a temporary name (:func:`~railfmu.cosim.results.write_atomically`): a write that fails
+    (a full disk, a file-size limit) ends the export with a message naming the file, and leaves no cut file.
     """
+    try:
+        return _export_ssp(sc, out_dir, fmu_dir, log)
+    except OSError as e:
+        raise ScenarioError(f"export-ssp: writing {e.filename} failed ({e.strerror or e}); nothing cut is left "
+                            f"under that name: free space or raise the file-size limit, or give another "
+                            f"--out") from None
+
+
+def _export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None, log: Callable[[str], None] | None) -> Path:
     # the scenario passes the same gate as for 'railfmu run': names, types, units by dimension, choices, and
     # every value converted to its FMU variable's type and unit; before anything is written
     bound = check_scenario(sc, fmu_dir, runs_at_once=None)   # no budget: the export runs nothing
@@ -170,8 +157,8 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None,
         else:
             dst = out_dir / "fmus" / src.name
             if src.resolve() != dst.resolve():
-                with _Written(dst) as tmp:
-                    shutil.copy2(src, tmp)
+                with src.open("rb") as fin:
+                    write_atomically(dst, lambda fh: shutil.copyfileobj(fin, fh), binary=True)
         used.append(dst.name)
         comp = ET.SubElement(elements, _q("ssd", "Component"),
                              {"name": f.instance, "source": f"fmus/{dst.name}",
@@ -217,10 +204,9 @@ def export_ssp(sc: Scenario, out_dir: Path, fmu_dir: Path | None = None,
     path = out_dir / "SystemStructure.ssd"
     body = ET.tostring(root, encoding="unicode")
     notes = "".join(f"\n     changed: {c.replace('--', '-')}" for c in changes)
-    with _Written(path) as tmp:
-        tmp.write_text('<?xml version="1.0" encoding="UTF-8"?>\n'
-                       f"<!-- railfmu scenario {sc.name}: fixed-step Jacobi, step {sc.step:g} s{notes} -->\n"
-                       + body + "\n", encoding="utf-8")
+    write_atomically(path, lambda fh: fh.write('<?xml version="1.0" encoding="UTF-8"?>\n'
+                                               f"<!-- railfmu scenario {sc.name}: fixed-step Jacobi, step "
+                                               f"{sc.step:g} s{notes} -->\n" + body + "\n"))
     archive = write_archive(out_dir, used)
     if log:
         for c in changes:
@@ -251,8 +237,9 @@ def write_archive(out_dir: Path, fmus: list[str]) -> Path:
     into :func:`archive_path`; written to a temporary name first, so a reader never sees half an archive."""
     out_dir = Path(out_dir)
     dest = archive_path(out_dir)
-    with _Written(dest) as tmp, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        z.write(out_dir / "SystemStructure.ssd", "SystemStructure.ssd")
-        for name in sorted(set(fmus)):
-            z.write(out_dir / "fmus" / name, f"fmus/{name}", compress_type=zipfile.ZIP_STORED)   # zips already
-    return dest
+    def write(fh) -> None:
+        with zipfile.ZipFile(fh, "w", zipfile.ZIP_DEFLATED) as z:
+            z.write(out_dir / "SystemStructure.ssd", "SystemStructure.ssd")
+            for name in sorted(set(fmus)):
+                z.write(out_dir / "fmus" / name, f"fmus/{name}", compress_type=zipfile.ZIP_STORED)   # zips already
+    return write_atomically(dest, write, binary=True)
