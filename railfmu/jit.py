@@ -178,12 +178,13 @@ def kernel(f: Callable | None = None, *, python_form: Callable | None = None):
     return d
 
 
-def specialise(template: Callable, name: str, **bindings: Callable) -> Callable:
+def specialise(template: Callable, name: str, compile: bool = True, **bindings: Callable) -> Callable:
     """A kernel made of ``template``'s code with some of its global names bound to other kernels.
 
     Used for code that is the same for several models except for the functions it calls (the RK4
     loop around a right-hand side). ``name`` becomes the function's qualified name, which keys
-    numba's cache file, so that two specialisations never share a cache entry.
+    numba's cache file, so that two specialisations never share a cache entry. ``compile=False``
+    gives the plain function (for a caller that compiles it otherwise, e.g. as a C callback).
     """
     fn = getattr(template, "py_func", template)
     g = dict(fn.__globals__)
@@ -192,7 +193,7 @@ def specialise(template: Callable, name: str, **bindings: Callable) -> Callable:
     out.__qualname__ = name
     out.__module__ = fn.__module__
     out.__doc__ = fn.__doc__
-    return kernel(out)
+    return kernel(out) if compile else out
 
 
 _TWINS: dict[int, Callable] = {}

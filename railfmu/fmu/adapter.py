@@ -39,6 +39,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import re
 from enum import IntEnum
 from pathlib import Path
@@ -231,18 +232,20 @@ class ModelSlave(Fmi2Slave):
         nu, nx, ny = len(self._input_specs), self._nx, len(self.model.OUTPUTS)
         # inputs, states, outputs and the inputs' "set by the importer" flags in one buffer that the
         # native layer reads and writes directly (native_layout): only ever assigned in place
-        self._buf = np.zeros(2 * nu + nx + ny)
+        # and the FMU's time after them (the native step advances it: see native_step)
+        self._buf = np.zeros(2 * nu + nx + ny + 1)
         self._u = self._buf[:nu]
         self._x = self._buf[nu:nu + nx]
         self._y = self._buf[nu + nx:nu + nx + ny]
-        self._u_set = self._buf[nu + nx + ny:]
+        self._u_set = self._buf[nu + nx + ny:2 * nu + nx + ny]
+        self._t_slot = 2 * nu + nx + ny
+        self._native = None     # (model, step h, NativeStep) of the last native_step
         # the whole state: the declared states (self._x, the FMU's state variables) and any an option adds
         # after them (Bogie12's flexible track), which have no FMU variable and live here only
         self._xs = np.zeros(nx)
         self._u[:] = [float(s.start) for s in self._input_specs]
         self._y[:] = math.nan
         self._t0 = 0.0
-        self._t = 0.0
         self._mode = Mode.INSTANTIATED
         self._error: str | None = None    # permanent: every do_step is refused
         self._tunable_dirty = False
@@ -263,6 +266,15 @@ class ModelSlave(Fmi2Slave):
         if problem:
             self._error = problem
             self.log(problem, Fmi2Status.error)
+
+    @property
+    def _t(self) -> float:
+        """The FMU's time [s] (in the shared buffer: the native step advances it)."""
+        return float(self._buf[self._t_slot])
+
+    @_t.setter
+    def _t(self, t: float) -> None:
+        self._buf[self._t_slot] = t
 
     def _apply_start_file(self) -> str | None:
         """Start values written into this copy of the FMU by the SSP export (``resources/START_FILE``):
@@ -696,6 +708,38 @@ class ModelSlave(Fmi2Slave):
                 if s.kind is Kind.INPUT:
                     put[vr] = s.index
         return self._buf, get.tobytes(), put.tobytes(), len(self._u) + self._nx + len(self._y)
+
+    def native_step(self) -> tuple | None:
+        """The doStep the native layer may run with no Python: the model's step as a C function, or None.
+
+        Returns ``(address, xs, meta, data, prm, t_slot, time_tol, keep)``: the C function
+        ``int step(double *buf, double *xs, int64_t *meta, double *data, void *prm, double t, double h)``
+        (:mod:`railfmu.models._fast`, "the compiled doStep"), the addresses of the whole state and of the
+        step's own arrays, the buffer slot of the FMU's time, :data:`TIME_TOL`, and the object that keeps the
+        arrays alive. The native layer asks after each doStep it passed to :meth:`do_step`, and runs the C
+        function for the following doSteps until any other call reaches this slave: it checks the step
+        as :meth:`_do_step` does (the communication point within ``time_tol`` of the FMU's time, a finite
+        step size > 0, finite inputs), calls the function (0: done), then sets the time to ``t + h``;
+        anything else it leaves to :meth:`do_step`, which says why. None where a doStep has Python-side
+        duties (not stepping, the error state, a tunable parameter set since, a solver other than RK4),
+        where the model has no native step, or with ``RAILFMU_NATIVE_STEP=0`` in the environment.
+        """
+        if self._mode is not Mode.STEP or self._error or self._tunable_dirty or \
+                os.environ.get("RAILFMU_NATIVE_STEP", "1").strip().lower() in ("0", "off", "false", "no"):
+            return None
+        make = getattr(self.model, "native_step", None)
+        if make is None or (self._nx and type(self._integrator) is not RK4):
+            return None
+        h = self._integrator.h if self._nx else 0.0
+        got = self._native
+        if got is None or got[0] is not self.model or got[1] != h:
+            got = self._native = (self.model, h, make(h, len(self._buf), len(self._u), self._nx, len(self._y)))
+        step = got[2]
+        if step is None:
+            return None
+        meta, data, prm = step.pointers()
+        xs = self._xs if self._xs.size else np.zeros(1)     # a model without states: a valid address all the same
+        return (step.address, xs.ctypes.data, meta, data, prm, self._t_slot, TIME_TOL, (step, xs))
 
     def runtime_report(self) -> tuple[str, bool]:
         """How this FMU's kernels run, for the native layer's instantiation message: (text, a fault?).

@@ -294,6 +294,39 @@ class CompiledKernels:
         self._check_fast_inputs(U[0])
         return adv(np.asarray(x0, dtype=float), U, ts, float(h), *self._fast, self._limits, X, Y)
 
+    def native_input_bounds(self, nu: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Bounds ``lo <= u <= hi`` [SI] inside which :meth:`_check_fast_inputs` accepts every finite input vector
+        of ``nu`` entries (and outside which it refuses it), for the native step; None: no native step for
+        ``nu`` inputs. A model states them; without, it has no native step."""
+        return None
+
+    def native_step(self, h: float, nbuf: int, nu: int, nx: int, ny: int) -> NativeStep | None:
+        """The doStep of this model as a C function (see "the compiled doStep" in :mod:`._fast`), for a
+        buffer of ``nbuf`` floats laid out ``[inputs (nu) | declared states (nx) | outputs (ny) | ...]``, RK4 of
+        step ``h`` [s]: the numbers of :meth:`advance_samples` over one interval. None where there is none (no
+        compiled kernels, a model that replaces their pieces, no input bounds, more than 8 matrices)."""
+        if self._fast is None or carray is None:
+            return None
+        adv = self._advance()
+        bounds = self.native_input_bounds(nu)
+        prm, mats = self._fast
+        if adv is None or bounds is None or not 1 <= len(mats) <= 8 or ny != len(self.OUTPUTS):
+            return None
+        cls = type(self)
+        shape = "".join("v" if a.ndim == 1 else "m" for a in mats)
+        steps = cls.__dict__.get("_native_steps")
+        if steps is None:
+            steps = cls._native_steps = {}
+        cf = steps.get(shape)
+        if cf is None:
+            base = f"{cls.__module__.rpartition('.')[2]}_{cls.__name__}_{shape}"
+            unpack = jit.specialise(_MATS[len(mats)], f"{base}_mats",
+                                    **{f"A{k}": _vec if c == "v" else _mat for k, c in enumerate(shape)})
+            step = jit.specialise(_advance_step_template, f"{base}_step", ADV=adv, MATS=unpack)
+            cf = steps[shape] = native_cfunc(base, step, prm.dtype)
+        meta, data = pack_native(nbuf, len(self._limits), nu, nx, ny, h, self._limits, bounds[0], bounds[1], mats)
+        return NativeStep(cf, meta, data, prm)
+
     def rk4_steps(self, x0: np.ndarray, U: np.ndarray, t0: float, dt: float, n: int) -> np.ndarray | None:
         """``n`` classical RK4 steps of ``dt`` [s] from ``x0`` by the compiled kernel, or None.
 
@@ -318,3 +351,171 @@ class CompiledKernels:
                 self._check_fast_inputs(row)
         x, ok = self.KERNELS[2](np.asarray(x0, dtype=float), U, float(dt), int(n), *self._fast)
         return x if ok else None
+
+
+# ------------------------------------------------------------------ the compiled doStep: a C function
+# A model's native step advances the model over one communication step [t, t + h] with its inputs held,
+# reading and writing a caller's buffer laid out as [inputs (nu) | declared states (nx) | outputs (ny) | ...]
+# and the whole state (declared states first) in its own array; it is compiled as a C function (numba
+# cfunc) that a host calls with no Python and no GIL:
+#
+#     int step(double *buf, double *xs, int64_t *meta, double *data, void *prm, double t, double h)
+#
+# It returns 0 when the step is done (state, outputs written) and a positive code when it declined, having
+# written nothing: an input outside the model's accepted range, a state that went non-finite or beyond its
+# limits, a non-finite output. The caller then takes the model's own path, which says why.
+#
+# ``meta`` (int64): the sizes below, then per matrix of the kernel arguments (offset into data, rows,
+# columns; columns 0 for a vector). ``data`` (float64): the step's own numbers (the integration step, the
+# state limits, the inputs' bounds, the matrices packed one after another). ``prm``: the parameter record.
+M_LEN, M_NBUF, M_NXS, M_NDATA, M_NU, M_NX, M_NY, M_NMATS = range(8)
+M_MATS = 8
+#: data: the RK4 step h [s] at 0, then the state limits (nxs), the inputs' lower bounds (nu), upper bounds (nu)
+D_H, D_LIM = 0, 1
+
+carray = None          # without numba (or with RAILFMU_JIT=0, which must not import it): no native step
+if AVAILABLE:
+    from numba import carray
+
+
+def _cfunc_template(bp, xp, mp, dp, pp, t, h):
+    """The C entry of a native step: the pointers as arrays (sizes from ``meta``), then the step kernel."""
+    head = carray(mp, M_MATS)
+    return STEP(carray(bp, head[M_NBUF]), carray(xp, max(1, head[M_NXS])), carray(mp, head[M_LEN]),  # noqa: F821
+                carray(dp, max(1, head[M_NDATA])), carray(pp, 1), t, h)
+
+
+@jit.kernel
+def _vec(data, meta, k):
+    b = M_MATS + 3 * k
+    return data[meta[b]:meta[b] + meta[b + 1]]
+
+
+@jit.kernel
+def _mat(data, meta, k):
+    b = M_MATS + 3 * k
+    return data[meta[b]:meta[b] + meta[b + 1] * meta[b + 2]].reshape((meta[b + 1], meta[b + 2]))
+
+
+# the kernel arguments' tuple of matrices from data, for 1 to 8 of them (A0... bound to _vec or _mat)
+def _mats1(d, m): return (A0(d, m, 0),)  # noqa: E704, F821
+def _mats2(d, m): return (A0(d, m, 0), A1(d, m, 1))  # noqa: E704, F821
+def _mats3(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2))  # noqa: E704, F821
+def _mats4(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2), A3(d, m, 3))  # noqa: E704, F821
+def _mats5(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2), A3(d, m, 3), A4(d, m, 4))  # noqa: E704, F821
+def _mats6(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2), A3(d, m, 3), A4(d, m, 4), A5(d, m, 5))  # noqa: E704, E501, F821
+def _mats7(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2), A3(d, m, 3), A4(d, m, 4), A5(d, m, 5), A6(d, m, 6))  # noqa: E704, E501, F821
+def _mats8(d, m): return (A0(d, m, 0), A1(d, m, 1), A2(d, m, 2), A3(d, m, 3), A4(d, m, 4), A5(d, m, 5), A6(d, m, 6), A7(d, m, 7))  # noqa: E704, E501, F821
+
+
+_MATS = (None, _mats1, _mats2, _mats3, _mats4, _mats5, _mats6, _mats7, _mats8)
+
+
+def _advance_step_template(buf, xs, meta, data, prm, t, h):
+    """The native step of a model with an advance-and-output kernel: what ``ModelSlave._advance_step`` does
+    (``ADV`` over ``[t, t + h]`` with the inputs held, state check, outputs) on the caller's buffer."""
+    nu = meta[M_NU]
+    nx = meta[M_NX]
+    ny = meta[M_NY]
+    nxs = meta[M_NXS]
+    lo = D_LIM + nxs
+    hi = lo + nu
+    U = np.empty((1, nu))
+    for i in range(nu):
+        if not (data[lo + i] <= buf[i] <= data[hi + i]):
+            return 1
+        U[0, i] = buf[i]
+    ts = np.empty(2)
+    ts[0] = t
+    ts[1] = t + h
+    X = np.empty((1, nxs))
+    Y = np.empty((1, ny))
+    if ADV(xs[:nxs], U, ts, data[D_H], prm, MATS(data, meta), data[D_LIM:D_LIM + nxs], X, Y) != 1:  # noqa: F821
+        return 2
+    for i in range(ny):
+        if not math.isfinite(Y[0, i]):
+            return 3
+    for i in range(nxs):
+        xs[i] = X[0, i]
+    for i in range(nx):
+        buf[nu + i] = X[0, i]
+    for i in range(ny):
+        buf[nu + nx + i] = Y[0, i]
+    return 0
+
+
+@jit.kernel
+def rk4_distance(s, V, t, h, h_rk4):
+    """``s`` [m] after ``ds/dt = V`` over ``[t, t + h]`` with ``V`` [m/s] held, by the arithmetic of
+    ``railfmu.integrate.RK4(h_rk4).advance`` (its sub-steps; exact for a held V up to rounding)."""
+    span = (t + h) - t
+    if span > 0:
+        n = max(1, math.ceil(span / h_rk4 - 1e-9))
+        dt = span / n
+        for _ in range(n):
+            s = s + (dt / 6.0) * (V + 2.0 * V + 2.0 * V + V)
+    return s
+
+
+_NATIVE: dict = {}
+
+
+def native_cfunc(name: str, step: Callable, prm_dtype: np.dtype | None) -> Callable | None:
+    """The C function (numba cfunc, cached on disk) around a native step kernel ``step(buf, xs, meta, data,
+    prm, t, h)``; ``prm_dtype`` is the parameter record's dtype (None: ``prm`` is float64). None without numba."""
+    if not AVAILABLE or carray is None:
+        return None
+    key = (name, prm_dtype)
+    got = _NATIVE.get(key)
+    if got is None:
+        import numba
+        from numba import types as nt
+        rec = nt.float64 if prm_dtype is None else numba.from_dtype(prm_dtype)
+        sig = nt.int32(nt.CPointer(nt.float64), nt.CPointer(nt.float64), nt.CPointer(nt.int64),
+                       nt.CPointer(nt.float64), nt.CPointer(rec), nt.float64, nt.float64)
+        fn = jit.specialise(_cfunc_template, f"{name}_native", compile=False, STEP=step)
+        got = _NATIVE[key] = numba.cfunc(sig, cache=True, nopython=True, error_model="numpy")(fn)
+    return got
+
+
+class NativeStep:
+    """A model's native step, ready to call: the C function's address and the arrays it reads (kept alive
+    here; their addresses stay valid while this object lives)."""
+
+    __slots__ = ("cfunc", "meta", "data", "prm")
+
+    def __init__(self, cfunc, meta: np.ndarray, data: np.ndarray, prm: np.ndarray):
+        self.cfunc, self.meta, self.data, self.prm = cfunc, meta, data, prm
+
+    @property
+    def address(self) -> int:
+        return self.cfunc.address
+
+    def pointers(self) -> tuple[int, int, int]:
+        """The addresses of ``meta``, ``data`` and ``prm``."""
+        return self.meta.ctypes.data, self.data.ctypes.data, self.prm.ctypes.data
+
+
+def speed_bounds(nu: int, v_max: float) -> tuple[np.ndarray, np.ndarray]:
+    """Native-step input bounds of ``nu`` inputs whose first is a speed in ``(0, v_max]`` [m/s] and whose others
+    may take any value."""
+    lo = np.full(nu, -np.inf)
+    hi = np.full(nu, np.inf)
+    lo[0], hi[0] = np.nextafter(0.0, 1.0), v_max     # 0 < V: the smallest positive float is the first accepted
+    return lo, hi
+
+
+def pack_native(nbuf: int, nxs: int, nu: int, nx: int, ny: int, h: float, lim: np.ndarray, lo: np.ndarray,
+                hi: np.ndarray, mats: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``(meta, data)`` of a native step (layout above)."""
+    meta = [0, nbuf, nxs, 0, nu, nx, ny, len(mats)]
+    parts = [np.array([h], dtype=float), np.asarray(lim, dtype=float), np.asarray(lo, dtype=float),
+             np.asarray(hi, dtype=float)]
+    off = sum(len(p) for p in parts)
+    for a in mats:
+        meta += [off, a.shape[0], a.shape[1] if a.ndim == 2 else 0]
+        parts.append(np.ascontiguousarray(a, dtype=float).ravel())
+        off += a.size
+    meta[M_LEN] = len(meta)
+    meta[M_NDATA] = off
+    return np.array(meta, dtype=np.int64), np.concatenate(parts)

@@ -1042,6 +1042,9 @@ class Bogie12(_fast.CompiledKernels, Model):
     def _check_fast_inputs(self, u) -> None:
         self._check_inputs(u)
 
+    def native_input_bounds(self, nu: int):
+        return _fast.speed_bounds(nu, MAX_SPEED) if nu in (NU_BASE, NU_TRACK, NU_TRACK + NU_PORT) else None
+
     def _check_inputs(self, u: np.ndarray) -> None:
         V = float(u[0])
         if not 0.0 < V <= MAX_SPEED:

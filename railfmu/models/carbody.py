@@ -213,6 +213,9 @@ class CarBody(_fast.CompiledKernels, Model):
                                     l=v["l_c"], h_f=v["h_floor"], l_f=v["l_floor"]))
         self._set_kernel_args(RECORD, self._row, np.zeros(1))
 
+    def native_input_bounds(self, nu: int):
+        return _fast.speed_bounds(nu, MAX_SPEED) if nu == len(self.INPUTS) else None
+
     def _check_fast_inputs(self, u) -> None:
         V = float(u[0])
         if not 0.0 < V <= MAX_SPEED:

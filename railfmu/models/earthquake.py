@@ -40,10 +40,12 @@ from typing import ClassVar
 import numpy as np
 from scipy.linalg import expm
 
+from .. import jit
 from ..datafile import Column, read_lines, read_table
 from ..errors import ModelError, ParameterError
 from ..parameters import ParameterSet
 from ..units import G_ACC
+from . import _fast
 from .base import Model, Option, Var
 from .base import FileParameter
 
@@ -159,6 +161,56 @@ def envelope(t: np.ndarray, t_rise: float, t_strong: float, c_decay: float) -> n
                     np.where(t <= t_strong, 1.0, np.exp(-c_decay * (t - t_strong))))
 
 
+@jit.kernel
+def record_at(tau, t_rec, a):
+    """``numpy.interp(tau, t_rec, a)`` for one ``tau`` inside ``[t_rec[0], t_rec[-1]]`` (numpy's arithmetic:
+    the value at a sample time, else ``slope*(tau - t_j) + a_j``)."""
+    n = t_rec.shape[0]
+    if tau >= t_rec[n - 1]:
+        return a[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if t_rec[mid] <= tau:
+            lo = mid
+        else:
+            hi = mid
+    if t_rec[lo] == tau:
+        return a[lo]
+    slope = (a[lo + 1] - a[lo]) / (t_rec[lo + 1] - t_rec[lo])
+    v = slope * (tau - t_rec[lo]) + a[lo]
+    if math.isnan(v):
+        v = slope * (tau - t_rec[lo + 1]) + a[lo + 1]
+        if math.isnan(v) and a[lo] == a[lo + 1]:
+            v = a[lo]
+    return v
+
+
+@jit.kernel
+def ground_acceleration(t, delay, t_rec, a_y, a_z):
+    """``(a_gy, a_gz)`` [m/s2] at time ``t`` [s] of a record ``t_rec``, ``a_y``, ``a_z`` that starts ``delay`` [s]
+    late: 0 outside the record."""
+    tau = t - delay
+    if tau < t_rec[0] or tau > t_rec[t_rec.shape[0] - 1]:
+        return 0.0, 0.0
+    return record_at(tau, t_rec, a_y), record_at(tau, t_rec, a_z)
+
+
+@jit.kernel
+def native_step_kernel(buf, xs, meta, data, prm, t, h):
+    """Earthquake's native step (:mod:`._fast`, "the compiled doStep"): the outputs at ``t + h``. data: the delay
+    [s], then the record's times, lateral and vertical accelerations (``meta[M_MATS]`` samples each)."""
+    n = meta[_fast.M_MATS]
+    ay, az = ground_acceleration(t + h, data[0], data[1:1 + n], data[1 + n:1 + 2 * n], data[1 + 2 * n:1 + 3 * n])
+    if not (math.isfinite(ay) and math.isfinite(az)) or meta[_fast.M_NY] != 2:
+        return 3
+    off = meta[_fast.M_NU] + meta[_fast.M_NX]
+    buf[off] = ay
+    buf[off + 1] = az
+    return 0
+
+
 class Earthquake(Model):
     """Ground acceleration ``a_gy``, ``a_gz`` [m/s2] from a record file or a synthetic Kanai-Tajimi motion."""
 
@@ -231,15 +283,11 @@ class Earthquake(Model):
         self.t_rec = np.asarray(t, dtype=float)
         self.a_rec = np.vstack([ay, az]).astype(float)
         self._t_delay = p["t_delay"]
-        self._t_last = float(self.t_rec[-1])
 
     def acceleration(self, t: float) -> tuple[float, float]:
         """Ground acceleration ``(a_gy, a_gz)`` [m/s2] at time ``t`` [s]."""
-        tau = t - self._t_delay
-        if tau < self.t_rec[0] or tau > self._t_last:
-            return 0.0, 0.0
-        return (float(np.interp(tau, self.t_rec, self.a_rec[0])),
-                float(np.interp(tau, self.t_rec, self.a_rec[1])))
+        ay, az = ground_acceleration(float(t), self._t_delay, self.t_rec, self.a_rec[0], self.a_rec[1])
+        return float(ay), float(az)
 
     def rhs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """No states."""
@@ -248,3 +296,13 @@ class Earthquake(Model):
     def outputs(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``[a_gy, a_gz]`` at ``t`` [m/s2]."""
         return np.array(self.acceleration(t))
+
+    def native_step(self, h: float, nbuf: int, nu: int, nx: int, ny: int) -> _fast.NativeStep | None:
+        """This model's doStep as a C function (:mod:`._fast`, "the compiled doStep"); ``h`` is not used."""
+        cf = _fast.native_cfunc("earthquake_Earthquake", native_step_kernel, None)
+        if cf is None or (nu, nx, ny) != (0, 0, 2):
+            return None
+        n = len(self.t_rec)
+        meta = np.array([_fast.M_MATS + 1, nbuf, 0, 1 + 3 * n, nu, nx, ny, 0, n], dtype=np.int64)
+        data = np.concatenate([[self._t_delay], self.t_rec, self.a_rec[0], self.a_rec[1]])
+        return _fast.NativeStep(cf, meta, data, np.zeros(1))

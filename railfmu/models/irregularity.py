@@ -22,12 +22,14 @@ from typing import ClassVar
 
 import numpy as np
 
+from .. import jit
 from ..errors import ModelError
 from ..parameters import ParameterSet
 from ..track.measured import measured_profile   # at import, so that an FMU bundles the data-file reader too
 from ..track.spectra import CHANNELS, SPECTRUM_NAMES, spectra, verification_note
 from ..track.synthesis import Profile, synthesise
 from ..units import kmh
+from . import _fast
 from .base import FileParameter, Model, Option, Var
 
 _DESC = {"alignment": "lateral alignment of the track centre line (> 0 to the left)",
@@ -50,6 +52,111 @@ def _outputs() -> tuple[Var, ...]:
 def _default_set() -> ParameterSet:
     from ..parameters.track_irregularity import track_irregularity_default
     return track_irregularity_default()
+
+
+@jit.kernel
+def profile_at(p, s0, period, uniform, grid, rv, rm, val, der):
+    """Values [m] and slopes [m/m] of every channel of a :class:`~railfmu.track.synthesis.Profile` at ``p`` [m]
+    into ``val`` and ``der``: the cubic Hermite interpolation of ``Profile.at``, one position at a time. ``grid``:
+    the positions (``uniform`` their step if equally spaced, else 0), ``rv``, ``rm``: values and slopes per
+    position (rows) and channel; ``period`` > 0 repeats the profile. False (nothing written) when ``p`` is
+    outside a profile without a period."""
+    n = grid.shape[0]
+    if period > 0.0:
+        p = s0 + (p - s0) % period
+    elif not (s0 <= p <= grid[n - 1]):
+        return False
+    if uniform > 0.0:
+        h = uniform
+        j = min(max(int((p - s0) / h), 0), n - 2)
+        t = (p - (s0 + j * h)) / h
+    else:
+        lo = 0      # bisect_right(grid, p) - 1, kept within [0, n - 2]
+        hi = n
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if p < grid[mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        j = min(max(lo - 1, 0), n - 2)
+        h = grid[j + 1] - grid[j]
+        t = (p - grid[j]) / h
+    t2 = t * t
+    t3 = t2 * t
+    a0 = 2.0 * t3 - 3.0 * t2 + 1.0
+    a1 = 3.0 * t2 - 2.0 * t3
+    b0 = (t3 - 2.0 * t2 + t) * h
+    b1 = (t3 - t2) * h
+    d0 = (6.0 * t2 - 6.0 * t) / h
+    d1 = 3.0 * t2 - 4.0 * t + 1.0
+    d2 = 3.0 * t2 - 2.0 * t
+    for c in range(rv.shape[1]):
+        y0 = rv[j, c]
+        y1 = rv[j + 1, c]
+        m0 = rm[j, c]
+        m1 = rm[j + 1, c]
+        val[c] = a0 * y0 + b0 * m0 + a1 * y1 + b1 * m1
+        der[c] = d0 * (y0 - y1) + d1 * m0 + d2 * m1
+    return True
+
+
+@jit.kernel
+def irregularity_outputs(s, V, l_wb, l_ramp, scale, s0, period, uniform, grid, rv, rm, out):
+    """TrackIrregularity's outputs into ``out``: per wheelset (at ``s`` and ``s - l_wb`` [m]) the scaled
+    channels [m], then their rates ``V d/ds`` [m/s], ramped in over ``l_ramp`` [m] (weight
+    ``(1 - cos(pi s/l_ramp))/2``). Returns 0, or the wheelset (1, 2) whose position is outside the data."""
+    nc = rv.shape[1]
+    val = np.empty(nc)
+    der = np.empty(nc)
+    for w in range(2):
+        pos = s if w == 0 else s - l_wb
+        if not profile_at(pos, s0, period, uniform, grid, rv, rm, val, der):
+            return w + 1
+        if l_ramp > 0.0 and pos < l_ramp:
+            if pos <= 0.0:
+                wt, dw = 0.0, 0.0
+            else:
+                a = math.pi / l_ramp
+                wt, dw = 0.5 * (1.0 - math.cos(a * pos)), 0.5 * a * math.sin(a * pos)
+            for c in range(nc):
+                der[c] = wt * der[c] + dw * val[c]
+                val[c] = wt * val[c]
+        for c in range(nc):
+            out[2 * nc * w + c] = scale[c] * val[c]
+            out[2 * nc * w + nc + c] = scale[c] * V * der[c]
+    return 0
+
+
+@jit.kernel
+def native_step_kernel(buf, xs, meta, data, prm, t, h):
+    """TrackIrregularity's native step (:mod:`._fast`, "the compiled doStep"): ``ds/dt = V`` as
+    :func:`._fast.rk4_distance`, the state check, the outputs at the new s. data: the RK4 step [s], the limit
+    of |s| [m], L_wb [m], L_ramp [m], the period [m] (0: none), the grid's uniform step [m] (0: none), the
+    channels' scales, then the grid (``meta[M_MATS]`` positions) and the values and slopes (positions x
+    ``meta[M_MATS + 1]`` channels each); no grid: every output is 0."""
+    nu = meta[_fast.M_NU]
+    ny = meta[_fast.M_NY]
+    n = meta[_fast.M_MATS]
+    nc = meta[_fast.M_MATS + 1]
+    s = _fast.rk4_distance(xs[0], buf[0], t, h, data[0])
+    if not (math.isfinite(s) and abs(s) <= data[1]) or ny != 4 * nc:
+        return 2
+    out = np.zeros(4 * nc)
+    if n > 0:
+        g = 6 + nc
+        if irregularity_outputs(s, buf[0], data[2], data[3], data[6:6 + nc], data[g], data[4], data[5],
+                                data[g:g + n], data[g + n:g + n + n * nc].reshape((n, nc)),
+                                data[g + n + n * nc:g + n + 2 * n * nc].reshape((n, nc)), out) != 0:
+            return 3
+    for i in range(4 * nc):
+        if not math.isfinite(out[i]):
+            return 3
+    xs[0] = s
+    buf[nu] = s
+    for i in range(4 * nc):
+        buf[nu + 1 + i] = out[i]
+    return 0
 
 
 class TrackIrregularity(Model):
@@ -85,6 +192,7 @@ class TrackIrregularity(Model):
         self.L_wb = ps["L_wb"]
         self.L_ramp = ps["L_ramp"]
         self.scale = [ps[f"scale_{ch}"] for ch in CHANNELS]
+        self._scale = np.array(self.scale, dtype=float)
         self.profile: Profile | None = None
         if self.irregularity_file:
             self.profile = measured_profile(self.irregularity_file)
@@ -117,25 +225,33 @@ class TrackIrregularity(Model):
         """Per wheelset: the four channels [m], then their rates ``V d/ds`` [m/s]."""
         if self.profile is None:
             return self._zeros.copy()
-        s, V = float(x[0]), float(u[0])
-        sc = self.scale
-        out: list[float] = []
-        for pos in (s, s - self.L_wb):
-            val, der = self.profile.at_point(pos)
-            if self.L_ramp > 0.0 and pos < self.L_ramp:
-                w, dw = self.ramp(pos)
-                der = [w * d + dw * v for v, d in zip(val, der)]
-                val = [w * v for v in val]
-            out += [k * v for k, v in zip(sc, val)]
-            out += [k * V * d for k, d in zip(sc, der)]
-        return np.array(out)
+        s = float(x[0])
+        out = np.empty(len(self.OUTPUTS))
+        bad = irregularity_outputs(s, float(u[0]), self.L_wb, self.L_ramp, self._scale, *self._grid(), out)
+        if bad:
+            self.profile.at([s - (bad - 1) * self.L_wb])      # raises with the message
+        return out
 
-    def ramp(self, pos: float) -> tuple[float, float]:
-        """Run-in weight ``w`` [-] and its slope ``dw/ds`` [1/m] at ``pos`` [m]: 0 before ``s = 0``,
-        ``(1 - cos(pi s/L_ramp))/2`` up to ``L_ramp``, 1 after (continuous in value and slope)."""
-        if pos <= 0.0:
-            return 0.0, 0.0
-        if pos >= self.L_ramp:
-            return 1.0, 0.0
-        a = math.pi / self.L_ramp
-        return 0.5 * (1.0 - math.cos(a * pos)), 0.5 * a * math.sin(a * pos)
+    def _grid(self) -> tuple:
+        """The profile's arguments of :func:`profile_at`: start, period (0: none), uniform step (0: none),
+        positions, values and slopes (rows: positions)."""
+        p = self.profile
+        return (float(p.s[0]), float(p.period or 0.0), p.uniform, p.s, p.values_by_position,
+                p.slopes_by_position)
+
+    def native_step(self, h: float, nbuf: int, nu: int, nx: int, ny: int) -> _fast.NativeStep | None:
+        """This model's doStep as a C function (:mod:`._fast`, "the compiled doStep"), RK4 of step ``h`` [s]."""
+        cf = _fast.native_cfunc("irregularity_TrackIrregularity", native_step_kernel, None)
+        nc = len(CHANNELS)
+        if cf is None or (nu, nx, ny) != (1, 1, 4 * nc):
+            return None
+        head = [h, self._limits[0], self.L_wb, self.L_ramp]
+        if self.profile is None:
+            n, parts = 0, [head + [0.0, 0.0] + [0.0] * nc]
+        else:
+            s0, period, uniform, grid, rv, rm = self._grid()
+            n, parts = len(grid), [head + [period, uniform] + list(self._scale), grid, rv.ravel(), rm.ravel()]
+        meta = np.array([_fast.M_MATS + 2, nbuf, 1, 0, nu, nx, ny, 0, n, nc], dtype=np.int64)
+        data = np.concatenate([np.asarray(p, dtype=float) for p in parts])
+        meta[_fast.M_NDATA] = len(data)
+        return _fast.NativeStep(cf, meta, data, np.zeros(1))

@@ -486,6 +486,14 @@ class RollerRig(_fast.CompiledKernels, Model):
                                  "a roller rig has no track irregularity: leave the irregularity inputs at 0 "
                                  "or set on_rollers = off")
 
+    def native_input_bounds(self, nu: int):
+        if nu != 1 and nu != len(self.INPUTS):
+            return None
+        lo, hi = _fast.speed_bounds(nu, MAX_SPEED)
+        if self.on_rollers:       # no track irregularity on rollers: those inputs must stay 0
+            lo[1:] = hi[1:] = 0.0
+        return lo, hi
+
     def _input_rows_plain(self, U: np.ndarray) -> bool:
         return not self.on_rollers or U.shape[1] == 1 or not U[:, 1:].any()
 

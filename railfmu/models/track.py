@@ -17,17 +17,18 @@ Press (1984), ch. 6 (curving; transitions with linear curvature and cant).
 """
 from __future__ import annotations
 
-import bisect
 import math
 from pathlib import Path
 from typing import ClassVar, Sequence
 
 import numpy as np
 
+from .. import jit
 from ..datafile import Column, read_table
 from ..errors import ModelError
 from ..parameters import ParameterSet
 from ..units import kmh
+from . import _fast
 from .base import FileParameter, Model, Option, Var
 
 #: Largest |curvature| a layout file may give [1/m] (a 1 m radius: far beyond any track).
@@ -44,6 +45,50 @@ LAYOUT_COLUMNS = (Column("s", "m", "a length"), Column("curvature", "1/m", "a cu
 def _default_layout() -> ParameterSet:
     from ..parameters.track_layout import track_layout_default
     return track_layout_default()
+
+
+@jit.kernel
+def layout_at(s, table):
+    """Curvature [1/m] and cant [rad] at ``s`` [m] of a layout ``table`` (rows: break-point positions,
+    curvatures, cants): linear between break points, held before the first and from the last; at a
+    repeated position (a step) the later value holds from there."""
+    n = table.shape[1]
+    if s < table[0, 0]:
+        return table[1, 0], table[2, 0]
+    if s >= table[0, n - 1]:
+        return table[1, n - 1], table[2, n - 1]
+    lo = 0          # the last break point at or before s (as bisect.bisect_right(positions, s) - 1)
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if table[0, mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    w = (s - table[0, lo]) / (table[0, lo + 1] - table[0, lo])
+    return (table[1, lo] + w * (table[1, lo + 1] - table[1, lo]),
+            table[2, lo] + w * (table[2, lo + 1] - table[2, lo]))
+
+
+@jit.kernel
+def native_step_kernel(buf, xs, meta, data, prm, t, h):
+    """TrackCurvature's native step (:mod:`._fast`, "the compiled doStep"): ``ds/dt = V`` by the arithmetic of
+    ``railfmu.integrate.RK4(data[0]).advance`` (exact for a held V), the state check, the outputs at the new s.
+    data: the RK4 step [s], the limit of |s| [m], then the layout table (3 rows of ``meta[M_MATS]`` points)."""
+    nu = meta[_fast.M_NU]
+    ny = meta[_fast.M_NY]
+    n = meta[_fast.M_MATS]
+    s = _fast.rk4_distance(xs[0], buf[0], t, h, data[0])
+    if not (math.isfinite(s) and abs(s) <= data[1]):
+        return 2
+    k, c = layout_at(s, data[2:2 + 3 * n].reshape((3, n)))
+    if not (math.isfinite(k) and math.isfinite(c)) or ny != 2:
+        return 3
+    xs[0] = s
+    buf[nu] = s
+    buf[nu + 1] = k
+    buf[nu + 2] = c
+    return 0
 
 
 class Layout:
@@ -76,18 +121,12 @@ class Layout:
             if not (b > a or (allow_jumps and b == a)):
                 raise ModelError(f"track layout: arc positions must increase strictly, but s = {b!r} m "
                                  f"follows s = {a!r} m; sort the rows or remove duplicates")
+        self.table = np.array([self.s, self.k, self.c], dtype=float)
 
     def at(self, s: float) -> tuple[float, float]:
         """Curvature [1/m] and cant [rad] at arc position ``s`` [m]."""
-        ss = self.s
-        if s < ss[0]:
-            return self.k[0], self.c[0]
-        if s >= ss[-1]:
-            return self.k[-1], self.c[-1]
-        i = bisect.bisect_right(ss, s) - 1
-        w = (s - ss[i]) / (ss[i + 1] - ss[i])
-        return (self.k[i] + w * (self.k[i + 1] - self.k[i]),
-                self.c[i] + w * (self.c[i + 1] - self.c[i]))
+        k, c = layout_at(float(s), self.table)
+        return float(k), float(c)
 
     @classmethod
     def from_parameters(cls, ps: ParameterSet, direction: str) -> "Layout":
@@ -178,3 +217,13 @@ class TrackCurvature(Model):
         """Curvature [1/m] and cant [rad] at ``s = x[0]``."""
         k, c = self.layout.at(float(x[0]))
         return np.array([k, c])
+
+    def native_step(self, h: float, nbuf: int, nu: int, nx: int, ny: int) -> _fast.NativeStep | None:
+        """This model's doStep as a C function (:mod:`._fast`, "the compiled doStep"), RK4 of step ``h`` [s]."""
+        cf = _fast.native_cfunc("track_TrackCurvature", native_step_kernel, None)
+        if cf is None or (nu, nx, ny) != (1, 1, 2):
+            return None
+        table = self.layout.table
+        meta = np.array([_fast.M_MATS + 1, nbuf, 1, 2 + table.size, nu, nx, ny, 0, table.shape[1]], dtype=np.int64)
+        data = np.concatenate([[h, self._limits[0]], table.ravel()])
+        return _fast.NativeStep(cf, meta, data, np.zeros(1))

@@ -143,41 +143,11 @@ class Profile:
             slopes = np.concatenate([slopes, slopes[:, :1]], axis=1)
         self.s, self.v, self.m = s, values, slopes
         self.h = np.diff(s)
-        # scalar fast path (one position at a time, as a model's outputs need it): rows as Python lists
-        self._s0, self._s_end, self._n = float(s[0]), float(s[-1]), s.size
-        self._uniform = float(self.h[0]) if np.allclose(self.h, self.h[0], rtol=1e-12, atol=0) else 0.0
-        self._s_list = s.tolist() if not self._uniform else None
-        self._rv = np.ascontiguousarray(values.T)
-        self._rm = np.ascontiguousarray(slopes.T)
-
-    def at_point(self, pos: float) -> tuple[list[float], list[float]]:
-        """Values [m] and slopes [m/m] of every channel at one position ``pos`` [m] (plain floats; the
-        same interpolation as :meth:`at`, without numpy's per-call cost)."""
-        p = float(pos)
-        s0 = self._s0
-        if self.period is not None:
-            p = s0 + (p - s0) % self.period
-        elif not (s0 <= p <= self._s_end):
-            self.at([p])                                  # raises with the message
-        if self._uniform:
-            h = self._uniform
-            j = int((p - s0) / h)
-            j = min(max(j, 0), self._n - 2)
-        else:
-            import bisect
-            j = min(max(bisect.bisect_right(self._s_list, p) - 1, 0), self._n - 2)
-            h = self._s_list[j + 1] - self._s_list[j]
-        t = (p - (s0 + j * h if self._uniform else self._s_list[j])) / h
-        t2 = t * t
-        t3 = t2 * t
-        a0, a1, b0, b1 = 2 * t3 - 3 * t2 + 1, 3 * t2 - 2 * t3, (t3 - 2 * t2 + t) * h, (t3 - t2) * h
-        d0, d1 = (6 * t2 - 6 * t) / h, 3 * t2 - 4 * t + 1
-        d2 = 3 * t2 - 2 * t
-        y0, y1 = self._rv[j:j + 2].tolist()
-        m0, m1 = self._rm[j:j + 2].tolist()
-        val = [a0 * y0[c] + b0 * m0[c] + a1 * y1[c] + b1 * m1[c] for c in range(len(y0))]
-        der = [d0 * (y0[c] - y1[c]) + d1 * m0[c] + d2 * m1[c] for c in range(len(y0))]
-        return val, der
+        # for the one-position-at-a-time lookup of the model (railfmu.models.irregularity.profile_at): the
+        # grid's step if uniform (else 0) and the values and slopes with one row per position
+        self.uniform = float(self.h[0]) if np.allclose(self.h, self.h[0], rtol=1e-12, atol=0) else 0.0
+        self.values_by_position = np.ascontiguousarray(values.T)
+        self.slopes_by_position = np.ascontiguousarray(slopes.T)
 
     def at(self, pos) -> tuple[np.ndarray, np.ndarray]:
         """Values [m] and slopes [m/m] at the positions ``pos`` [m]: two arrays of shape (C, len(pos))."""

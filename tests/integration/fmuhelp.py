@@ -1,6 +1,8 @@
 """Small FMI hosts for the integration tests: an fmpy slave wrapper with a log, a Jacobi loop, libcosim runs."""
 from __future__ import annotations
 
+import gc
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -194,3 +196,25 @@ def libcosim_run(fmus: dict[str, Path], connections, h: float, n: int, record, i
         for name, names in record.items():
             rec[name][k] = obs.last_real_values(idx[name], [vrs[name][x] for x in names])
     return rec
+
+
+def slave_of(f: "Fmu"):
+    """The Python slave behind an fmpy instance (same process: the FMU runs in this interpreter)."""
+    gc.collect()          # slaves of freed or reset instances hold reference cycles
+    found = [o for o in gc.get_objects()
+             if callable(getattr(type(o), "native_layout", None)) and o.instance_name == f.slave.instanceName]
+    assert len(found) == 1, found
+    return found[0]
+
+
+class PythonCalls:
+    """The names of the Python functions that run while the context is open (this thread's profile hook,
+    which also sees calls that the FMU's native layer makes into Python on this thread)."""
+
+    def __enter__(self):
+        self.names: list[str] = []
+        sys.setprofile(lambda frame, event, arg: self.names.append(frame.f_code.co_name) if event == "call" else None)
+        return self
+
+    def __exit__(self, *exc):
+        sys.setprofile(None)

@@ -3,37 +3,12 @@ the slave: no call into Python, the same values as the slave's own getters, and 
 slave's methods with their refusals."""
 from __future__ import annotations
 
-import gc
-import sys
-
 import numpy as np
 import pytest
 
-from fmuhelp import Fmu
+from fmuhelp import Fmu, PythonCalls, slave_of
 
 H = 0.005
-
-
-def _slave_of(f: Fmu):
-    """The Python slave behind an fmpy instance (same process: the FMU runs in this interpreter)."""
-    gc.collect()          # slaves of freed or reset instances hold reference cycles
-    found = [o for o in gc.get_objects()
-             if callable(getattr(type(o), "native_layout", None)) and o.instance_name == f.slave.instanceName]
-    assert len(found) == 1, found
-    return found[0]
-
-
-class _PythonCalls:
-    """The names of the Python functions that run while the context is open (this thread's profile hook,
-    which also sees calls that the FMU's native layer makes into Python on this thread)."""
-
-    def __enter__(self):
-        self.names: list[str] = []
-        sys.setprofile(lambda frame, event, arg: self.names.append(frame.f_code.co_name) if event == "call" else None)
-        return self
-
-    def __exit__(self, *exc):
-        sys.setprofile(None)
 
 
 def _reals(f: Fmu, causality: str) -> list[str]:
@@ -44,11 +19,11 @@ def test_inputs_states_and_outputs_come_from_memory_after_initialisation(fmu_dir
     f = Fmu(fmu_dir / "Oscillator.fmu", "mem").init(F=1.5)
     f.run(3, H, ["x"])
     served = _reals(f, "input") + _reals(f, "output")
-    with _PythonCalls() as calls:
+    with PythonCalls() as calls:
         f.get(*served)
         f.set(F=0.5)
     assert "get_real" not in calls.names and "set_real" not in calls.names, calls.names
-    with _PythonCalls() as calls:         # a parameter is the slave's to answer: the probe does see that
+    with PythonCalls() as calls:         # a parameter is the slave's to answer: the probe does see that
         f.get("k")
     assert "get_real" in calls.names
     f.close()
@@ -57,7 +32,7 @@ def test_inputs_states_and_outputs_come_from_memory_after_initialisation(fmu_dir
 def test_served_values_equal_the_slaves_own_through_steps_state_restore_and_reset(fmu_dir, fmu_names):
     for name in [n for n in ("Oscillator", "TrackCurvature", "Bogie12") if n in fmu_names + ["Oscillator"]]:
         f = Fmu(fmu_dir / f"{name}.fmu", f"same_{name}").init()
-        slave = _slave_of(f)
+        slave = slave_of(f)
         names = _reals(f, "input") + _reals(f, "output")
         vrs = [f.vars[n].valueReference for n in names]
 
@@ -76,7 +51,7 @@ def test_served_values_equal_the_slaves_own_through_steps_state_restore_and_rese
         slave = None                          # this test's reference to the old slave
         f.slave.reset()                       # a fresh slave, a fresh buffer
         f.init()
-        slave = _slave_of(f)
+        slave = slave_of(f)
         f.run(2, H, names[:1])
         agree()
         f.close()
@@ -88,7 +63,7 @@ def test_an_input_set_from_memory_drives_the_step_and_is_kept_in_the_fmu_state(f
     b = Fmu(fmu_dir / "Oscillator.fmu", "set_b").init()
     b.set(F=2.0)                              # after initialisation: the buffer path
     assert np.array_equal(b.run(20, H, ["x", "v"]), ref)
-    state = _slave_of(b)._get_fmu_state()
+    state = slave_of(b)._get_fmu_state()
     assert state["u"][0] == 2.0 and state["u_explicit"] == [0]
     a.close(), b.close()
 
@@ -112,15 +87,20 @@ def test_what_the_buffer_does_not_serve_keeps_its_refusals(fmu_dir):
     f.slave.freeInstance()
 
 
-def test_a_bogie12_step_is_one_call_of_the_compiled_kernel_and_its_refusals_stay(fmu_dir, fmu_names):
+@pytest.mark.parametrize("native", ["1", "0"])
+def test_a_bogie12_step_is_one_call_of_the_compiled_kernel_and_its_refusals_stay(fmu_dir, fmu_names, native,
+                                                                                monkeypatch):
     if "Bogie12" not in fmu_names:
         pytest.skip("Bogie12 model not available")
+    monkeypatch.setenv("RAILFMU_NATIVE_STEP", native)
     f = Fmu(fmu_dir / "Bogie12.fmu", "kernel_step").init(y1_0=1e-3)
     f.run(2, H, ["y1"])
-    with _PythonCalls() as calls:
+    with PythonCalls() as calls:
         assert f.step(2 * H, H) == 0
-    compiled = _slave_of(f).model.compiled
-    if compiled:    # the advance-and-output kernel: no integrator, state check or output call in Python
+    compiled = slave_of(f).model.compiled
+    if compiled and native == "1":     # the native step: the native layer calls the C function, no Python
+        assert "do_step" not in calls.names, calls.names
+    elif compiled:  # the advance-and-output kernel: no integrator, state check or output call in Python
         assert "advance_samples" in calls.names, calls.names
         assert not {"advance", "check_state", "outputs", "rk4_steps"} & set(calls.names), calls.names
     before = f.get("y1", "QP_L1")

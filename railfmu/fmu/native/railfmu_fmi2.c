@@ -31,6 +31,13 @@
  *   getters in stepComplete and terminated, setters of inputs in stepComplete. Every other call, and any
  *   call that names another variable or a bad argument, takes the slave's methods (their checks and
  *   messages).
+ * - fmi2DoStep runs the model's step as a C function, with no Python and without the GIL, where the slave
+ *   offers one (slave.native_step(): its address, the arrays it reads, the buffer slot of the FMU's time):
+ *   asked after each doStep that went to the slave's do_step, used for the doSteps that follow until any
+ *   other call takes the slave's methods. A step it declines (a communication point off the FMU's time, a
+ *   step size that is not finite and > 0, a non-finite input, or the function's own refusal: an input out
+ *   of the model's range, a diverging state, a non-finite output; it then has written nothing) goes to
+ *   do_step, which gives today's message and status.
  *
  * Only functions of the CPython C API whose signature has been the same from 3.8 to 3.14 are used,
  * resolved by name through function pointers.
@@ -38,8 +45,10 @@
 #if !defined(_WIN32) && !defined(__APPLE__)
 #  define _GNU_SOURCE   /* dladdr */
 #endif
+#include <float.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -865,6 +874,16 @@ typedef struct {
     int *get_slot, *set_slot;   /* per value reference: the slot fmi2GetReal reads / fmi2SetReal writes, -1 */
     size_t nslots;              /* value references in the maps */
     size_t nbuf, flag_offset;   /* doubles in buf; a set input's flag is at slot + flag_offset */
+    /* the native step (slave.native_step()), run by fmi2DoStep while step_ok */
+    PyObject *step_ref;         /* what native_step returned (keeps its arrays alive), or NULL */
+    int (*step_fn)(double *, double *, int64_t *, double *, void *, double, double);
+    double *step_xs, *step_data;
+    int64_t *step_meta;
+    void *step_prm;
+    size_t t_slot;              /* buf[t_slot]: the FMU's time */
+    double time_tol;            /* |t - t_FMU| <= time_tol*max(1 s, |t_FMU|) is the FMU's time */
+    int step_ok;                /* 1: no call has reached the slave's methods since the step was asked for */
+    int step_warned;            /* 1: a failure of native_step was reported once */
     int state;                  /* ST_*: where the FMI 2.0 state machine is */
     char last_error[1024];      /* the last error message, for the reason of the error state */
     char error_reason[1200];    /* why the instance is in the error state */
@@ -1068,6 +1087,7 @@ static int slave_state(Instance *c) {
     Instance *c = (Instance *)comp; \
     if (!c || !py_ready) return fmi2Error; \
     if (!allowed(c, fn, mask)) return fmi2Error; \
+    c->step_ok = 0;   /* a call into the slave may change what its step needs: ask again after the next doStep */ \
     int gil = py.GILEnsure(); \
     const char *fname = fn; (void)fname;
 #define LEAVE(st) do { fmi2Status st_ = (st); py.GILRelease(gil); return st_; } while (0)
@@ -1087,7 +1107,19 @@ static fmi2Status got(Instance *c, const char *fn, fmi2Status st) {
         LEAVE(fmi2Error); \
     }
 
+/* Forget the native step (GIL held). */
+static void drop_step(Instance *c) {
+    if (c->step_ref) py.DecRef(c->step_ref);
+    c->step_ref = NULL;
+    c->step_fn = NULL;
+    c->step_xs = c->step_data = NULL;
+    c->step_meta = NULL;
+    c->step_prm = NULL;
+    c->step_ok = 0;
+}
+
 static void drop_cache(Instance *c) {
+    drop_step(c);
     for (int k = 0; k < M_COUNT; k++) {
         if (c->methods[k]) py.DecRef(c->methods[k]);
         c->methods[k] = NULL;
@@ -1149,6 +1181,66 @@ static void fill_layout(Instance *c) {
     PyObject *refs[] = {r, arr, g, s, f, data, addr, size};
     for (size_t i = 0; i < sizeof refs / sizeof refs[0]; i++)
         if (refs[i]) py.DecRef(refs[i]);
+}
+
+/* Ask the slave for its native step (GIL held, after a doStep it ran): step_ok when it has one. */
+static void refresh_step(Instance *c) {
+    drop_step(c);
+    if (!c->buf) return;
+    PyObject *r = call(c, "native_step", NULL);
+    if (!r) {
+        if (!c->step_warned) {
+            c->step_warned = 1;
+            char *e = exception_text();
+            emitf(c, fmi2Warning, "the compiled doStep is not available, every doStep runs in Python: %s", e);
+            free(e);
+        }
+        py.ErrClear();
+        return;
+    }
+    if (r == py.None) { py.DecRef(r); return; }
+    PyObject *it[7] = {NULL};
+    int ok = py.SequenceSize(r) == 8;
+    for (int i = 0; ok && i < 7; i++) ok = (it[i] = py.SequenceGetItem(r, i)) != NULL;
+    if (ok) {
+        void *fn = py.LongAsVoidPtr(it[0]), *xs = py.LongAsVoidPtr(it[1]), *meta = py.LongAsVoidPtr(it[2]),
+             *data = py.LongAsVoidPtr(it[3]), *prm = py.LongAsVoidPtr(it[4]);
+        long slot = py.LongAsLong(it[5]);
+        double tol = py.FloatAsDouble(it[6]);
+        ok = !py.ErrOccurred() && fn && xs && meta && data && prm && slot >= 0 && (size_t)slot < c->nbuf &&
+             tol >= 0.0 && ((int64_t *)meta)[1] == (int64_t)c->nbuf;
+        if (ok) {
+            memcpy(&c->step_fn, &fn, sizeof fn);   /* a data pointer to a function pointer, as dlsym's are */
+            c->step_xs = (double *)xs;
+            c->step_meta = (int64_t *)meta;
+            c->step_data = (double *)data;
+            c->step_prm = prm;
+            c->t_slot = (size_t)slot;
+            c->time_tol = tol;
+            c->step_ref = r;
+            c->step_ok = 1;
+            r = NULL;
+        }
+    }
+    for (int i = 0; i < 7; i++)
+        if (it[i]) py.DecRef(it[i]);
+    if (r) py.DecRef(r);
+    py.ErrClear();
+}
+
+/* fmi2DoStep by the native step, with no Python: 1 if done, 0 if the slave's do_step must take it (the checks
+ * of its _do_step; the function writes nothing when it declines). */
+static int native_step(Instance *c, double t, double h) {
+    if (!c->step_ok || c->state != ST_STEP_COMPLETE) return 0;
+    double *b = c->buf, tf = b[c->t_slot];
+    double scale = tf > 1.0 ? tf : (tf < -1.0 ? -tf : 1.0), d = t - tf;
+    if (!(h > 0.0 && h <= DBL_MAX) || !((d < 0.0 ? -d : d) <= c->time_tol * scale)) return 0;
+    size_t nu = (size_t)c->step_meta[4];
+    for (size_t i = 0; i < nu; i++)
+        if (!(b[i] <= DBL_MAX && b[i] >= -DBL_MAX)) return 0;
+    if (c->step_fn(b, c->step_xs, c->step_meta, c->step_data, c->step_prm, t, h) != 0) return 0;
+    b[c->t_slot] = t + h;
+    return 1;
 }
 
 static void fill_cache(Instance *c) {
@@ -1676,9 +1768,13 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serialized
 fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
+    if (comp && py_ready && native_step((Instance *)comp, currentCommunicationPoint, communicationStepSize))
+        return fmi2OK;
     ENTER("fmi2DoStep", ST_STEP_COMPLETE)
     PyObject *args = tuple(2, py.FloatFromDouble(currentCommunicationPoint), py.FloatFromDouble(communicationStepSize));
-    LEAVE(status_of(c, fname, call(c, "do_step", args), 1));
+    fmi2Status st = status_of(c, fname, call(c, "do_step", args), 1);
+    refresh_step(c);
+    LEAVE(st);
 }
 
 fmi2Status fmi2CancelStep(fmi2Component comp) {

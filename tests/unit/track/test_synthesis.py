@@ -9,6 +9,7 @@ import pytest
 from scipy.signal import welch
 
 from railfmu.errors import ModelError
+from railfmu.models.irregularity import profile_at
 from railfmu.track.spectra import SPECTRUM_NAMES, spectra, spectrum
 from railfmu.track.synthesis import Profile, harmonics, synthesise
 
@@ -121,8 +122,17 @@ def test_a_profile_without_period_refuses_positions_outside_its_data():
         p.at([1.0, 2.5])
 
 
+def _at_point(prof, p):
+    """The model's one-position lookup (railfmu.models.irregularity.profile_at) of ``prof`` at ``p``."""
+    val, der = np.empty(prof.v.shape[0]), np.empty(prof.v.shape[0])
+    if not profile_at(float(p), float(prof.s[0]), float(prof.period or 0.0), prof.uniform, prof.s,
+                      prof.values_by_position, prof.slopes_by_position, val, der):
+        prof.at([p])
+    return val, der
+
+
 def test_scalar_path_equals_the_vectorised_interpolation():
-    """Profile.at_point (the model's per-step path) against Profile.at, periodic uniform and measured grids."""
+    """The model's one-position lookup against Profile.at, periodic uniform and measured grids."""
     sp = spectrum("german_low", "alignment")
     x, dx = synthesise(sp, 3.0, 70.0, 1000.0, DS, np.random.default_rng(4))
     per = Profile(np.arange(x.size) * DS, np.vstack([x, -x]), np.vstack([dx, -dx]), period=1000.0)
@@ -131,8 +141,8 @@ def test_scalar_path_equals_the_vectorised_interpolation():
     for prof, pos in ((per, np.random.default_rng(2).uniform(-1500, 2500, 200)),
                       (meas, np.random.default_rng(3).uniform(s_nu[0], s_nu[-1], 200))):
         v, d = prof.at(pos)
-        pv = np.array([prof.at_point(p)[0] for p in pos]).T
-        pd = np.array([prof.at_point(p)[1] for p in pos]).T
+        pv = np.array([_at_point(prof, p)[0] for p in pos]).T
+        pd = np.array([_at_point(prof, p)[1] for p in pos]).T
         assert np.allclose(pv, v, rtol=0, atol=1e-15) and np.allclose(pd, d, rtol=0, atol=1e-13)
     with pytest.raises(ModelError, match="is outside the data"):
-        meas.at_point(s_nu[-1] + 1.0)
+        _at_point(meas, s_nu[-1] + 1.0)
