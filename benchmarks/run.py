@@ -584,11 +584,27 @@ def vehicle_cost(fmu_dir: Path, T: float, repeats: int) -> dict:
 
 
 def master_time_split(fmu_dir: Path, T: float, repeats: int) -> dict:
-    """The stepping phase of earthquake_curve split into the FMI calls the master makes (their sum is the
-    floor: what the FMUs and fmpy's ctypes calls cost) and the master's own time (the rest)."""
+    """The stepping phase of earthquake_curve in the runner's Python loop (``RAILFMU_RUNNER_LOOP=python``: the
+    C loop's calls cannot be timed one by one from Python) split into the FMI calls the master makes (their
+    sum is the floor: what the FMUs and the ctypes calls cost) and the master's own time (the rest)."""
     from railfmu.cosim.master import run_scenario
     from railfmu.cosim.scenario import load_scenario
     sc = truncated(load_scenario("earthquake_curve"), T)
+    best = None
+    saved = os.environ.get("RAILFMU_RUNNER_LOOP")
+    os.environ["RAILFMU_RUNNER_LOOP"] = "python"
+    try:
+        best = _timed_split(sc, fmu_dir, repeats, run_scenario)
+    finally:
+        if saved is None:
+            os.environ.pop("RAILFMU_RUNNER_LOOP", None)
+        else:
+            os.environ["RAILFMU_RUNNER_LOOP"] = saved
+    best["master_own_fraction"] = best["master_own_us"] / best["step_us"]
+    return best
+
+
+def _timed_split(sc, fmu_dir: Path, repeats: int, run_scenario) -> dict:
     best = None
     for _ in range(repeats):
         marks: list[tuple[int, float, float, int]] = []
@@ -606,7 +622,6 @@ def master_time_split(fmu_dir: Path, T: float, repeats: int) -> dict:
         got["master_own_us"] = got["step_us"] - got["fmi_calls_us"]
         if best is None or got["step_us"] < best["step_us"]:
             best = got
-    best["master_own_fraction"] = best["master_own_us"] / best["step_us"]
     return best
 
 
@@ -919,7 +934,7 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
                  "", "-"))
     m = r.get("master_time_split")
     if m:
-        rows.append(("earthquake_curve co-sim step: FMI calls (the floor) + master's own time",
+        rows.append(("earthquake_curve co-sim step, Python loop: FMI calls + master's own time",
                      f"{m['step_us']:.0f} us = {m['fmi_calls_us']:.0f} us in {m['fmi_calls_per_step']:.0f} calls "
                      f"+ {m['master_own_us']:.0f} us master ({100 * m['master_own_fraction']:.0f} %)", "", "-"))
     f = r["fmi_call_costs"]

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import ctypes
 import graphlib
+import os
 import re
 import shutil
 import tempfile
@@ -810,7 +811,7 @@ class _Calls:
     The same C functions are called; a status above fmi2Warning raises fmpy's ``FMICallException``, as fmpy does.
     """
 
-    __slots__ = ("_c", "_get", "_set", "_step", "_gvr", "_gval", "_ng", "_svr", "_sval", "_ns")
+    __slots__ = ("_c", "_get", "_set", "_step", "_gvr", "_gval", "_gval_p", "_ng", "_svr", "_sval", "_sval_p", "_ns")
 
     def __init__(self, slave, reads: list[int], writes: list[int]):
         u32, dbl, size = ctypes.c_uint, ctypes.c_double, ctypes.c_size_t
@@ -822,8 +823,10 @@ class _Calls:
         for f in (self._get, self._set, self._step):
             f.restype = ctypes.c_int
         self._ng, self._ns = len(reads), len(writes)
-        self._gvr, self._gval = (u32 * self._ng)(*reads), (dbl * self._ng)()
-        self._svr, self._sval = (u32 * self._ns)(*writes), (dbl * self._ns)()
+        self._gvr, self._gval = (u32 * self._ng)(*reads), np.zeros(self._ng)
+        self._svr, self._sval = (u32 * self._ns)(*writes), np.zeros(self._ns)
+        self._gval_p = self._gval.ctypes.data_as(ctypes.POINTER(dbl))
+        self._sval_p = self._sval.ctypes.data_as(ctypes.POINTER(dbl))
 
     @staticmethod
     def _check(fn: str, status: int) -> None:
@@ -831,18 +834,73 @@ class _Calls:
             from fmpy.fmi1 import FMICallException
             raise FMICallException(function=fn, status=status)
 
-    def get(self) -> list[float]:
-        """The values of ``reads``."""
-        self._check("fmi2GetReal", self._get(self._c, self._gvr, self._ng, self._gval))
-        return self._gval[:]
+    def get(self) -> np.ndarray:
+        """The values of ``reads`` (an array that the next ``get`` overwrites)."""
+        self._check("fmi2GetReal", self._get(self._c, self._gvr, self._ng, self._gval_p))
+        return self._gval
 
-    def set(self, values: list[float]) -> None:
+    def set(self, values) -> None:
         """Set ``writes`` to ``values``."""
         self._sval[:] = values
-        self._check("fmi2SetReal", self._set(self._c, self._svr, self._ns, self._sval))
+        self._check("fmi2SetReal", self._set(self._c, self._svr, self._ns, self._sval_p))
 
     def step(self, t: float, h: float) -> None:
         self._check("fmi2DoStep", self._step(self._c, t, h, 1))
+
+
+def _stopped(sc: Scenario, t: float, end: dict, keep_on_stop: bool) -> None:
+    """A stop request at ``t`` [s]: :class:`Interrupted`, or with ``keep_on_stop`` the run's end as stopped there."""
+    if not keep_on_stop:
+        raise Interrupted(f"{sc.where()}: stopped at t = {t:.6g} s on request")
+    end.update(status="stopped", failed_at=t,
+               message=f"{sc.where()}: stopped at t = {t:.6g} s on request; results are kept up to t = {t:.6g} s")
+
+
+def _failed(end: dict, inst: str, status: int, t: float, h: float, insts) -> None:
+    """The run's end as failed: instance ``inst`` answered ``status`` in the step from ``t`` [s]."""
+    end.update(status="failed", failed_at=t,
+               message=f"FMU instance {inst!r} returned {_status(status)} in the step from t = {t:.6g} s "
+                       f"to {t + h:.6g} s: {insts[inst].log_text() or 'no message'}; results are kept up to "
+                       f"t = {t:.6g} s")
+
+
+class _LoopInst(ctypes.Structure):
+    """One instance for the C stepping loop (``rf_inst`` of railfmu/fmu/native/runner_loop.c)."""
+    _p, _n = ctypes.c_void_p, ctypes.c_size_t
+    _fields_ = [("c", _p), ("step", _p), ("get", _p), ("set", _p), ("gvr", _p), ("ng", _n), ("gval", _p),
+                ("svr", _p), ("ns", _n), ("sval", _p), ("fsrc", _p), ("fpos", _p), ("cur", _p), ("prev", _p),
+                ("nrec", _n), ("rpos", _p), ("rcol", _p)]
+
+
+_LOOP: list = []     # [the loaded C stepping loop or None], filled on first use
+_LOOP_SWITCH = "RAILFMU_RUNNER_LOOP"      # "python": every run steps in the Python loop
+
+
+def _c_loop():
+    """``rf_steps`` of the C stepping loop (compiled once per machine and source), or None where it cannot be
+    had (no compiler, another platform) or ``RAILFMU_RUNNER_LOOP=python``: the Python loop then runs."""
+    if os.environ.get(_LOOP_SWITCH, "").strip().lower() == "python":
+        return None
+    if not _LOOP:
+        fn = None
+        try:
+            import sys
+            from ..fmu.binaries import SOURCE, host_program
+            ext = ".dll" if sys.platform == "win32" else ".dylib" if sys.platform == "darwin" else ".so"
+            lib = ctypes.CDLL(str(host_program(SOURCE.parent / "runner_loop.c", "runner-loop",
+                                               "railfmu_runner_loop" + ext, shared=True)))
+            fn = lib.rf_steps
+            L = ctypes.c_long
+            fn.argtypes = [ctypes.POINTER(_LoopInst), L, ctypes.c_void_p, ctypes.c_int, ctypes.c_int,
+                           ctypes.c_double, ctypes.c_double, L, L, ctypes.c_void_p, L, ctypes.c_void_p]
+            fn.restype = L
+        except Exception:  # noqa: BLE001 - no C loop here: the Python loop does the same
+            fn = None
+        _LOOP.append(fn)
+    return _LOOP[0]
+
+
+_LOOP_CALLS = {1: "fmi2GetReal", 2: "fmi2SetReal", 3: "fmi2DoStep"}
 
 
 def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
@@ -856,26 +914,43 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
     from fmpy.fmi1 import FMICallException
 
     names = list(insts)
-    cache: dict[str, list[float]] = {n: [] for n in names}
+    cache: dict[str, np.ndarray] = {n: np.zeros(0) for n in names}     # each FMU's values read at the last fetch
     calls = {n: _Calls(insts[n].slave, p.reals[n], p.feeds[n][0]) for n in names}
+    # connected inputs: per FMU, per source FMU the positions in the source's read and in the inputs
+    sources: dict[str, list[tuple[str, np.ndarray, np.ndarray]]] = {}
+    for n in names:
+        srcs = [src for src, _ in p.feeds[n][1]]
+        sources[n] = [(src, np.array([i for s_, i in p.feeds[n][1] if s_ == src], dtype=np.intp),
+                       np.array([j for j, s_ in enumerate(srcs) if s_ == src], dtype=np.intp))
+                      for src in dict.fromkeys(srcs)]
+    # recorded columns: per FMU its Real values (positions in its read), then its Integers and Booleans
+    columns: list[tuple[str, int, np.ndarray, list[int], list[int]]] = []
+    col = 0
+    for n, g in p.by_inst.items():
+        columns.append((n, col, np.array([p.pos[n][vr] for vr, _ in g["Real"]], dtype=np.intp),
+                        [vr for vr, _ in g["Integer"]], [vr for vr, _ in g["Boolean"]]))
+        col += len(g["Real"]) + len(g["Integer"]) + len(g["Boolean"])
 
     def fetch(n: str) -> None:
-        cache[n] = calls[n].get() if p.reals[n] else []
+        if p.reals[n]:
+            cache[n] = calls[n].get()
 
-    def inputs_now(n: str) -> list[float]:
-        return [cache[src][i] for src, i in p.feeds[n][1]]
+    def inputs_now(n: str) -> np.ndarray:
+        u = np.empty(len(p.feeds[n][1]))
+        for src, at_src, at_u in sources[n]:
+            u[at_u] = cache[src][at_src]
+        return u
 
-    def record_row() -> list[float]:
-        row: list[float] = []
-        for n, g in p.by_inst.items():
-            c, p_ = cache[n], p.pos[n]
-            row += [c[p_[vr]] for vr, _ in g["Real"]]
+    def record(row: np.ndarray) -> None:
+        for n, c0, at, ints, bools in columns:
+            c1 = c0 + len(at)
+            if len(at):
+                np.take(cache[n], at, out=row[c0:c1], mode="clip")
             s_ = insts[n].slave
-            if g["Integer"]:
-                row += [float(x) for x in s_.getInteger([vr for vr, _ in g["Integer"]])]
-            if g["Boolean"]:
-                row += [float(bool(x)) for x in s_.getBoolean([vr for vr, _ in g["Boolean"]])]
-        return row
+            if ints:
+                row[c1:c1 + len(ints)] = [float(x) for x in s_.getInteger(ints)]
+            if bools:
+                row[c1 + len(ints):c1 + len(ints) + len(bools)] = [float(bool(x)) for x in s_.getBoolean(bools)]
 
     # initial coupling values
     for n in names:
@@ -887,18 +962,18 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
 
     t0, h, N = sc.start, sc.step, sc.n_steps
     data = np.full((N + 1, len(p.keys)), np.nan)
-    data[0] = record_row()
+    record(data[0])
     end = {"status": "ok", "message": "", "failed_at": None, "done": 0}
     every = max(1, N // 100)
     cur = b.order[0]
+    loop = _c_loop() if not any(ints or bools for _, _, _, ints, bools in columns) else None
+    if loop is not None:
+        _step_in_c(loop, sc, insts, b, p, calls, prev, columns, data, end, every, progress, should_stop,
+                   keep_on_stop)
+        return data[:end["done"] + 1], end
     for k in range(N):
         if should_stop is not None and should_stop():
-            if not keep_on_stop:
-                raise Interrupted(f"{sc.where()}: stopped at t = {t0 + k * h:.6g} s on request")
-            t = t0 + k * h
-            end.update(status="stopped", failed_at=t,
-                       message=f"{sc.where()}: stopped at t = {t:.6g} s on request; results are kept up to "
-                               f"t = {t:.6g} s")
+            _stopped(sc, t0 + k * h, end, keep_on_stop)
             break
         t = t0 + k * h
         try:
@@ -907,7 +982,7 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
                     if p.feeds[n][0]:
                         u = inputs_now(n)
                         if sc.extrapolate and k > 0:
-                            u_new = [a + 0.5 * (a - c) for a, c in zip(u, prev[n])]
+                            u_new = u + 0.5 * (u - prev[n])
                             prev[n] = u
                             u = u_new
                         calls[n].set(u)
@@ -922,23 +997,68 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
                     if p.feeds[n][0]:
                         u = inputs_now(n)
                         if sc.extrapolate:
-                            u_mid = [0.5 * (a + c) for a, c in zip(u, prev[n])]
+                            u_mid = 0.5 * (u + prev[n])
                             prev[n] = u
                             u = u_mid
                         calls[n].set(u)
                     calls[n].step(t, h)
                     fetch(n)
         except FMICallException as e:
-            end.update(status="failed", failed_at=t,
-                       message=f"FMU instance {cur!r} returned {_status(e.status)} in the step from t = {t:.6g} s "
-                               f"to {t + h:.6g} s: {insts[cur].log_text() or 'no message'}; results are kept up to "
-                               f"t = {t:.6g} s")
+            _failed(end, cur, e.status, t, h, insts)
             break
-        data[k + 1] = record_row()
+        record(data[k + 1])
         end["done"] = k + 1
         if progress and (end["done"] % every == 0 or end["done"] == N):
             progress(end["done"], N)
     return data[:end["done"] + 1], end
+
+
+def _step_in_c(loop, sc: Scenario, insts, b: Binding, p: _Plan, calls: dict, prev: dict, columns: list,
+               data: np.ndarray, end: dict, every: int, progress, should_stop, keep_on_stop: bool) -> None:
+    """:func:`step`'s loop by the C stepping loop (railfmu/fmu/native/runner_loop.c): the same calls, order and
+    arithmetic, ``every`` steps per call; progress, stop requests and the failure message as in :func:`step`."""
+    names = list(insts)
+    L = np.dtype(ctypes.c_long)
+    keep: list = []      # the arrays the table points into, alive for the whole loop
+
+    def ptr(a: np.ndarray) -> int:
+        keep.append(a)
+        return a.ctypes.data
+
+    table = (_LoopInst * len(names))()
+    for i, n in enumerate(names):
+        c, dll = calls[n], insts[n].slave.dll
+        srcs = p.feeds[n][1]
+        rec = next(col for col in columns if col[0] == n) if any(col[0] == n for col in columns) else None
+        at = rec[2] if rec is not None else np.zeros(0, dtype=np.intp)
+        addr = lambda f: ctypes.cast(dll[f], ctypes.c_void_p).value  # noqa: E731
+        table[i] = _LoopInst(
+            c=c._c, step=addr("fmi2DoStep"), get=addr("fmi2GetReal"), set=addr("fmi2SetReal"),
+            gvr=ctypes.cast(c._gvr, ctypes.c_void_p).value, ng=c._ng, gval=ptr(c._gval),
+            svr=ctypes.cast(c._svr, ctypes.c_void_p).value, ns=c._ns, sval=ptr(c._sval),
+            fsrc=ptr(np.array([names.index(src) for src, _ in srcs] or [0], dtype=L)),
+            fpos=ptr(np.array([j for _, j in srcs] or [0], dtype=L)),
+            cur=ptr(np.zeros(max(1, len(srcs)))), prev=ptr(np.array(prev[n] if len(srcs) else [0.0], dtype=float)),
+            nrec=len(at), rpos=ptr(np.array(list(at) or [0], dtype=L)),
+            rcol=ptr(np.array([rec[1] + j for j in range(len(at))] or [0], dtype=L)))
+    order = np.array([names.index(n) for n in b.order], dtype=L)
+    bad = np.zeros(3, dtype=L)
+    t0, h, N = sc.start, sc.step, sc.n_steps
+    k = 0
+    while k < N:
+        if should_stop is not None and should_stop():
+            _stopped(sc, t0 + k * h, end, keep_on_stop)
+            return
+        k1 = min(N, (k // every + 1) * every)
+        done = loop(table, len(names), order.ctypes.data, int(sc.algorithm == "jacobi"), int(bool(sc.extrapolate)),
+                    t0, h, k, k1, data.ctypes.data, data.shape[1], bad.ctypes.data)
+        k += done
+        end["done"] = k
+        if k < k1:
+            _failed(end, names[int(bad[0])], int(bad[2]), t0 + k * h, h, insts)
+            return
+        if progress and (k % every == 0 or k == N):
+            progress(k, N)
 
 
 def run_scenario(sc: Scenario, *, overrides: Mapping[str, Any] | None = None, fmu_dir: Path | None = None,
