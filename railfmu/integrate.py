@@ -202,7 +202,8 @@ def simulate(model, t_end: float, *, t0: float = 0.0, x0: np.ndarray | None = No
         ``u(t)`` returning the input vector (SI) in ``model.INPUTS`` order; default
         the inputs' start values.
     integrator : optional
-        An object with ``advance(f, t0, x0, t1)``; default :class:`RK4` with ``h = 5e-4 s``.
+        An object with ``advance(f, t0, x0, t1)``; default :class:`RK4` with ``h = 5e-4 s``, or the model's
+        ``DEFAULT_STEP`` where that is smaller (Bogie12 on flexible track: 0.1 ms, its validated step).
     raise_on_divergence : bool
         If False, a divergence ends the run and is returned in ``result.error``
         with the history up to it.
@@ -211,7 +212,7 @@ def simulate(model, t_end: float, *, t0: float = 0.0, x0: np.ndarray | None = No
         raise ModelError(f"t_end = {t_end!r} s must be greater than t0 = {t0!r} s")
     if not (dt_out > 0):
         raise ModelError(f"output step dt_out = {dt_out!r} s must be > 0")
-    integrator = integrator or RK4(5e-4)
+    integrator = integrator or RK4(min(5e-4, getattr(model, "DEFAULT_STEP", 5e-4)))
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     u_def = model.default_inputs()
     ufun = (lambda t: u_def) if inputs is None else (lambda t: np.asarray(inputs(t), dtype=float))

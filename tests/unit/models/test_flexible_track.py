@@ -238,6 +238,9 @@ def test_the_flexible_tracks_step_resolves_its_modes():
     run = simulate(m, 2.0, integrator=RK4(m.DEFAULT_STEP), dt_out=5e-3)
     for name, tol in (("y1", 1e-4), ("QP_L1", 1e-3), ("P_L1", 1e-3), ("rail_y_L1", 1e-3), ("rail_z_L1", 1e-3)):
         assert np.max(np.abs(run[name] - ref[name])) < tol * np.max(np.abs(ref[name])), name
+    short = simulate(m, 0.05, dt_out=5e-3)          # without an integrator simulate steps at the model's step
+    assert np.array_equal(short.x, simulate(m, 0.05, integrator=RK4(1e-4), dt_out=5e-3).x)
+    assert not np.array_equal(short.x, simulate(m, 0.05, integrator=RK4(5e-4), dt_out=5e-3).x)
 
 
 def test_a_wheelset_thrown_into_the_flange_hits_a_rail_that_gives_way():
