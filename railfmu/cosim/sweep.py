@@ -641,6 +641,9 @@ def _run_dask(sc: Scenario, todo: Iterable[Job], scheduler: str, stop: StopFlag,
                     wait(running, timeout=DASK_CONNECT_TIMEOUT)
                 except TimeoutError:
                     pass
+                for fut in running:   # a run that finished before it saw the stop has written its files
+                    if fut.status == "finished" and (s := fut.result()) is not None:
+                        got(s)
                 client.cancel(list(pending))
                 return
             try:

@@ -275,8 +275,11 @@ def test_a_scheduler_without_workers_stops_on_sigterm(fmus, tmp_path, tmp):
     assert one_line_error(rest).startswith("sweep 'sw' stopped by SIGTERM: 0 of 2 runs are complete")
 
 
-def test_sigterm_to_a_dask_sweep_writes_no_run_after_the_summary(fmus, tmp_path, tmp):
-    p = sweep_file(tmp_path / "scen", "", stop=3000.0)       # runs of several seconds
+def test_sigterm_to_a_dask_sweep_writes_no_run_after_the_summary(fmus, tmp_path, tmp, monkeypatch):
+    # runs of several seconds: the Earthquake FMU stepped through Python, by the runner's Python loop
+    monkeypatch.setenv("RAILFMU_NATIVE_STEP", "0")
+    monkeypatch.setenv("RAILFMU_RUNNER_LOOP", "python")
+    p = sweep_file(tmp_path / "scen", "", stop=3000.0)
     out = tmp_path / "out"
     # a worker thread of this process: a spawned worker process inherits this session's sys.path, and in the
     # whole suite it then failed to import railfmu ("No module named 'railfmu.fmu.build'")
