@@ -233,30 +233,32 @@ class RecordType:
     name : str
         Name of the NamedTuple class.
     fields : sequence of (str, type)
-        Field names and types, in order: ``float``, ``int``, or ``(float, n)`` for a table of ``n``
-        floats (a tuple in the NamedTuple, a nested array in the dtype: a kernel reads ``p.name[i]``).
+        Field names and types, in order: ``float``, ``int``, or ``(float, n)`` / ``(int, n)`` for a table of
+        ``n`` floats or of ``n`` indices (a tuple in the NamedTuple, a nested array in the dtype: a kernel reads
+        ``p.name[i]``). An index table is unsigned in the dtype, so that indexing with its entries needs no
+        wraparound of negative indices in compiled code.
     """
 
     def __init__(self, name: str, fields: Sequence[tuple[str, Any]]):
         self.names = tuple(n for n, _ in fields)
-        self._sizes = {n: t[1] for n, t in fields if isinstance(t, tuple)}
+        self._sizes = {n: t for n, t in fields if isinstance(t, tuple)}
         self.row_type = NamedTuple(name, [(n, tuple if isinstance(t, tuple) else t) for n, t in fields])
-        self.dtype = np.dtype([(n, np.float64, (t[1],)) if isinstance(t, tuple) else
+        self.dtype = np.dtype([(n, np.float64 if t[0] is float else np.uint64, (t[1],)) if isinstance(t, tuple) else
                                (n, np.float64 if t is float else np.int64) for n, t in fields])
 
     def _value(self, n: str, t: type, v: Any):
         if n not in self._sizes:
             return float(v) if t is float else int(v)
-        size = self._sizes[n]
-        vals = tuple(float(x) for x in v)
+        kind, size = self._sizes[n]
+        vals = tuple(kind(x) for x in v)
         if len(vals) > size:
             raise ValueError(f"record {self.row_type.__name__}: table {n} has {len(vals)} entries, room for {size}")
-        return vals + (0.0,) * (size - len(vals))
+        return vals + (kind(0),) * (size - len(vals))
 
     def row(self, values: dict[str, Any]) -> tuple:
         """The NamedTuple of ``values`` (every field given once; unknown or missing names raise).
 
-        A table field takes any sequence of at most its size of floats, padded with zeros."""
+        A table field takes any sequence of at most its size of floats (or integers), padded with zeros."""
         missing = [n for n in self.names if n not in values]
         extra = [n for n in values if n not in self.names]
         if missing or extra:

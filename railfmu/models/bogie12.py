@@ -245,14 +245,16 @@ class NormalContact(IntEnum):
 #: half wheelbase ``l1`` (for the frame acceleration above each wheelset), the clearance ``d_bs`` and
 #: stiffness ``k_bs`` of the secondary lateral bump stops (``k_bs = 0``: none, Cheng's bogie), and the track:
 #: ``track`` 0 rigid, 1 flexible, with the moving track mass of each rail, laterally ``m_ry``, ``k_ry``,
-#: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`).
+#: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`); the non-zero entries of the
+#: suspension's 12 x 12 ``K`` and ``C`` (``sus_*``, :func:`suspension_pattern`).
 RECORD = jit.RecordType("Bogie12Record", GEOMETRY_FIELDS + (
     ("a", float), ("n0", float), ("w0", float), ("w_fix", float), ("w_var", float), ("h_wext", float),
     ("m_load", float), ("m_t", float),
     ("f11", float), ("f12", float), ("f22", float), ("f33", float), ("mu", float), ("i_wy", float),
     ("k_c", float), ("c_c", float), ("normal", int), ("sat", int), ("l1", float), ("d_bs", float),
     ("k_bs", float), ("track", int), ("m_ry", float), ("k_ry", float), ("c_ry", float), ("m_rz", float),
-    ("k_rz", float), ("c_rz", float)))
+    ("k_rz", float), ("c_rz", float), ("sus_kp", (int, 13)), ("sus_kc", (int, 144)),
+    ("sus_kv", (float, 144)), ("sus_cp", (int, 13)), ("sus_cc", (int, 144)), ("sus_cv", (float, 144))))
 #: Detail entries per wheelset written by :func:`wheelset_loads`.
 NDET = 17
 #: Scratch floats of one right-hand-side evaluation: 40 for the coordinates, rates and loads, then room for
@@ -590,7 +592,7 @@ def port_forces(x, u, p, KP, CP, out, o):
         out[o] -= bump_stop(p, x[8], u)
 
 
-def _suspension_loads_numpy(K, C, q0k, q, qd, kap, Q):
+def _suspension_loads_numpy(p, K, C, q0k, q, qd, kap, Q):
     r = -(K @ q) - (C @ qd)
     if kap != 0.0:
         r += kap * np.asarray(q0k)
@@ -598,18 +600,39 @@ def _suspension_loads_numpy(K, C, q0k, q, qd, kap, Q):
 
 
 @jit.kernel(python_form=_suspension_loads_numpy)
-def suspension_loads(K, C, q0k, q, qd, kap, Q):
-    """Generalised suspension and curve loads ``Q = -K q - C qd + kap*q0k`` into ``Q`` (12 entries)."""
+def suspension_loads(p, K, C, q0k, q, qd, kap, Q):
+    """Generalised suspension and curve loads ``Q = -K q - C qd + kap*q0k`` into ``Q`` (12 entries).
+
+    Compiled, each row sums over the non-zero entries of ``K`` and ``C`` only, which the record ``p`` holds
+    row by row (:func:`suspension_pattern`; 54 of the 288 with Cheng's bogie), in column order: the same sums,
+    to the bit, as over all 12 columns, since a zero entry adds an exact 0 to a finite partial sum (which is
+    never -0). ``K`` and ``C`` are what the NumPy form of the Python path multiplies.
+    """
+    kp, kc, kv, cp, cc, cv = p.sus_kp, p.sus_kc, p.sus_kv, p.sus_cp, p.sus_cc, p.sus_cv
     for i in range(12):
         s1 = 0.0
+        for k in range(kp[i], kp[i + 1]):
+            s1 += kv[k] * q[kc[k]]
         s2 = 0.0
-        for j in range(12):
-            s1 += K[i, j] * q[j]
-            s2 += C[i, j] * qd[j]
+        for k in range(cp[i], cp[i + 1]):
+            s2 += cv[k] * qd[cc[k]]
         Q[i] = -s1 - s2
     if kap != 0.0:
         for i in range(12):
             Q[i] += kap * q0k[i]
+
+
+def suspension_pattern(K: np.ndarray, C: np.ndarray) -> dict[str, tuple]:
+    """The record fields of :func:`suspension_loads` for the 12 x 12 matrices ``K`` and ``C``: for each, the row
+    pointers (``sus_kp``, ``sus_cp``: row ``i``'s entries are ``ptr[i] .. ptr[i + 1] - 1``), the columns
+    (``sus_kc``, ``sus_cc``) and the values (``sus_kv``, ``sus_cv``) of the non-zero entries, row by row."""
+    out: dict[str, tuple] = {}
+    for name, M in (("k", K), ("c", C)):
+        rows = [np.flatnonzero(M[i]).tolist() for i in range(12)]
+        out[f"sus_{name}p"] = tuple(np.cumsum([0] + [len(r) for r in rows]).tolist())
+        out[f"sus_{name}c"] = tuple(j for r in rows for j in r)
+        out[f"sus_{name}v"] = tuple(float(M[i, j]) for i, r in enumerate(rows) for j in r)
+    return out
 
 
 @jit.kernel
@@ -651,7 +674,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
             qd[o + 2] = dpk * ydm + dzk * ydh / p.a + (zrLd - zrRd) * inv_2a
             kin[2 * j] = dzk
             kin[2 * j + 1] = dpk
-    suspension_loads(K, C, q0k, q, qd, kap, Q)
+    suspension_loads(p, K, C, q0k, q, qd, kap, Q)
     port_loads(u, KB, CB, Q)
     if p.k_bs != 0.0:
         Q[8] += bump_stop(p, q[8], u)
@@ -958,7 +981,7 @@ class Bogie12(_fast.CompiledKernels, Model):
             k_bs=0.0 if on_wheelsets else v["k_bs"], track=int(flexible),
             **{k: (p[k] if flexible else 0.0) for k in TRACK_FIELDS},
             normal=("penalty", "constrained", "paper").index(self._normal),
-            sat=saturation_code(self.SATURATION_LAW_OF_OPTION[self._sat_mode])))
+            sat=saturation_code(self.SATURATION_LAW_OF_OPTION[self._sat_mode]), **suspension_pattern(K, C)))
         self._set_kernel_args(RECORD, self._row, self.K, self.C, self._q0_per_kappa, self._inv_mass,
                               K16[:12, 12:], C16[:12, 12:], K16[12:, :], C16[12:, :])
 
