@@ -6,15 +6,16 @@ Usage (from the repository root)::
 
 Times the compiled ``rhs_into`` of Bogie12 (default parameters, ``cheng2012``) on three cases: the default
 G1 geometry, the S1002/60E1 1:40 contact table, and the flexible track, each at the state the bogie reaches
-after 2 s at 300 km/h on the 6250 m curve from ``y1 = 1 mm`` (quasi-static curving: creepages non-zero,
-the heuristic saturation on its cubic branch, ``alpha < 1`` on every wheel, which is printed). It then
+after 2 s on the 6250 m curve from ``y1 = 1 mm``, at 300 km/h (on the S1002 table at 200 km/h: at 300 km/h
+that bogie hunts into wheel lift, and a lifted wheel skips the saturation): creepages non-zero, the heuristic
+saturation on its cubic branch, ``alpha < 1`` on every wheel (printed). It then
 times compiled kernels of each part of the right-hand side on the inputs it sees at that state, each part
 called as often as one right-hand side calls it (both wheelsets):
 
 * rails: the wheelset relative to its rails (:func:`~railfmu.models.bogie12.rails_at`);
 * geometry: rolling radii and contact angles, the flange spring, and on the table the axle-end rise;
-* trigonometry: ``cos``, ``sin``, ``tan`` of the two contact-plane angles and ``sin`` of the two contact
-  angles (the spin creepages), per wheelset;
+* trigonometry: ``cos``, ``sin``, ``tan`` of the two contact-plane angles and, except on the cones G0 and G1
+  (whose term is in the record), ``sin`` of the two contact angles (the spin creepages), per wheelset;
 * Kalker: the linear creep forces of the four wheels;
 * saturation: ``saturate_wheelset`` (the heuristic law per wheel by default);
 * wheelset loads, the rest: what :func:`~railfmu.models.bogie12.wheelset_loads` costs beyond the four
@@ -114,14 +115,16 @@ def _loop_geometry(prm, yl, n):
     return acc
 
 
-def _loop_trig(ang, n):
+def _loop_trig(prm, ang, n):
+    cone = prm[0].geo <= b12.GeometryKind.FLANGE_SPRING     # whose sin(delta)/r0 is in the record
     acc = 0.0
     for _ in range(n):
         for j in range(2):
             eL = ang[4 * j] + TINY * acc
             eR, dL, dR = ang[4 * j + 1], ang[4 * j + 2], ang[4 * j + 3]
-            acc += (math.cos(eL) + math.sin(eL) + math.tan(eL) + math.cos(eR) + math.sin(eR) + math.tan(eR)
-                    + math.sin(dL) + math.sin(dR))
+            acc += math.cos(eL) + math.sin(eL) + math.tan(eL) + math.cos(eR) + math.sin(eR) + math.tan(eR)
+            if not cone:
+                acc += math.sin(dL) + math.sin(dR)
     return acc
 
 
@@ -150,13 +153,14 @@ def _loop_saturation(prm, f, n):
 
 def _loop_wheelsets(prm, s, det, n):
     p = prm[0]
+    run = b12.running_terms(p, s[10], s[12], s[13])
     acc = 0.0
     for _ in range(n):
         for j in range(2):
             o = 24 * j
             Fy, Fz, Mx, Mz = b12.wheelset_loads(
                 p, s[o] + TINY * acc, s[o + 1], s[o + 2], s[o + 3], s[o + 4], s[o + 5], s[o + 6], s[o + 7],
-                s[o + 8], s[o + 9], s[o + 10], s[o + 11], s[o + 12], s[o + 13], s[o + 14], s[o + 15], s[o + 16],
+                s[o + 8], s[o + 9], s[o + 10], s[o + 11], s[o + 12], run, s[o + 14], s[o + 15], s[o + 16],
                 s[o + 17], s[o + 18], s[o + 19], s[o + 20], s[o + 21], s[o + 22], s[o + 23], det, b12.NDET * j)
             acc += Fy + Mz
     return acc
@@ -189,14 +193,15 @@ def _loop_track(prm, x, det, u, out, n):
 
 
 # --------------------------------------------------------------------------- the inputs of each part
-def _case(name: str, **options: str) -> dict:
-    """The model of one case and its state after 2 s at its default inputs (300 km/h, 6250 m curve)."""
+def _case(name: str, kmh: float, **options: str) -> dict:
+    """The model of one case and its state after 2 s at ``kmh`` on the default 6250 m curve."""
     from railfmu.integrate import RK4, simulate
     m = b12.Bogie12(**options)
     x0 = m.initial_state({"y1": 1e-3})
-    res = simulate(m, 2.0, x0=x0, integrator=RK4(m.DEFAULT_STEP))
-    x = np.ascontiguousarray(res.x[-1], dtype=float)
     u = m.default_inputs()
+    u[0] = kmh / 3.6
+    res = simulate(m, 2.0, x0=x0, inputs=lambda t: u, integrator=RK4(m.DEFAULT_STEP))
+    x = np.ascontiguousarray(res.x[-1], dtype=float)
     y = m.outputs(2.0, x, u)
     names = m.output_names()
     alpha = {w: float(y[names.index(f"alpha_{w}")]) for w in ("L1", "R1", "L2", "R2")}
@@ -273,7 +278,7 @@ def profile(c: dict, kernels: dict, n: int, repeats: int) -> dict:
     parts = {
         "rails": us("rails", prm, u, x, inp["y"]),
         "geometry": us("geometry", prm, inp["yl"]),
-        "trigonometry": us("trig", inp["ang"]),
+        "trigonometry": us("trig", prm, inp["ang"]),
         "kalker": us("kalker", prm, inp["xi"]),
         "saturation": us("saturation", prm, inp["sat"]),
     }
@@ -300,8 +305,9 @@ def main(argv=None) -> int:
               "this profile times them, so install numba (pip install -e .) or unset RAILFMU_JIT", file=sys.stderr)
         return 2
     kernels = {k[len("_loop_"):]: _njit(f) for k, f in globals().items() if k.startswith("_loop_")}
-    cases = [_case("G1 (default)"), _case("S1002/60E1 1:40 table", geometry="S1002-60E1-1:40"),
-             _case("G1, flexible track", track="flexible")]
+    cases = [_case("G1 (default), 300 km/h", 300.0),
+             _case("S1002/60E1 1:40 table, 200 km/h", 200.0, geometry="S1002-60E1-1:40"),
+             _case("G1, flexible track, 300 km/h", 300.0, track="flexible")]
     load = os.getloadavg()[0]
     rows = [profile(c, kernels, a.calls, a.repeats) for c in cases]
     print(f"Bogie12 right-hand side, compiled; {a.calls} calls per timing, best of {a.repeats}; "
@@ -313,7 +319,7 @@ def main(argv=None) -> int:
               f"8000 calls per simulated s); with the per-wheel details {r['rhs_with_details_us']:.3f} us")
         for k, v in r["parts_us"].items():
             print(f"  {k:<26s} {v:7.3f} us  {100 * r['shares'][k]:5.1f} %")
-        print(f"  {'(details, not in the loop)':<26s} {r['details_us']:7.3f} us")
+        print(f"  {'(details, not in the loop)':<26s} {max(0.0, r['details_us']):7.3f} us")
     if a.json:
         Path(a.json).write_text(json.dumps({"calls": a.calls, "repeats": a.repeats, "load_average": load,
                                             "cases": rows}, indent=1))

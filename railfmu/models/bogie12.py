@@ -246,14 +246,16 @@ class NormalContact(IntEnum):
 #: stiffness ``k_bs`` of the secondary lateral bump stops (``k_bs = 0``: none, Cheng's bogie), and the track:
 #: ``track`` 0 rigid, 1 flexible, with the moving track mass of each rail, laterally ``m_ry``, ``k_ry``,
 #: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`); the non-zero entries of the
-#: suspension's 12 x 12 ``K`` and ``C`` (``sus_*``, :func:`suspension_pattern`).
+#: suspension's 12 x 12 ``K`` and ``C`` (``sus_*``, :func:`suspension_pattern`); on the cones G0 and G1, whose
+#: contact angle is ``lam`` at every shift, the spin creepage's term ``sin(lam)/r0`` [1/m] (``cone_spin``, 0 on
+#: the other geometries).
 RECORD = jit.RecordType("Bogie12Record", GEOMETRY_FIELDS + (
     ("a", float), ("n0", float), ("w0", float), ("w_fix", float), ("w_var", float), ("h_wext", float),
     ("m_load", float), ("m_t", float),
     ("f11", float), ("f12", float), ("f22", float), ("f33", float), ("mu", float), ("i_wy", float),
     ("k_c", float), ("c_c", float), ("normal", int), ("sat", int), ("l1", float), ("d_bs", float),
     ("k_bs", float), ("track", int), ("m_ry", float), ("k_ry", float), ("c_ry", float), ("m_rz", float),
-    ("k_rz", float), ("c_rz", float), ("sus_kp", (int, 13)), ("sus_kc", (int, 144)),
+    ("k_rz", float), ("c_rz", float), ("cone_spin", float), ("sus_kp", (int, 13)), ("sus_kc", (int, 144)),
     ("sus_kv", (float, 144)), ("sus_cp", (int, 13)), ("sus_cc", (int, 144)), ("sus_cv", (float, 144))))
 #: Detail entries per wheelset written by :func:`wheelset_loads`.
 NDET = 17
@@ -319,11 +321,21 @@ def kinematic(p, yL, yR):
 
 
 @jit.kernel
-def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
+def running_terms(p, V, a_lat, a_ver):
+    """The terms of :func:`wheelset_loads` that are the same for both wheelsets, computed once per right-hand
+    side: ``1/V`` [s/m], the gyroscopic factor ``i_wy V/r0`` [N.m.s], ``a_lat/g`` and ``a_ver/g`` [-] and the
+    wheelset's vertical load under ``a_ver``, ``w_fix + w_var a_ver/g`` [N]."""
+    return 1.0 / V, p.i_wy * V / p.r0, a_lat / G_ACC, a_ver / G_ACC, p.w_fix + p.w_var * a_ver / G_ACC
+
+
+@jit.kernel
+def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, run, yL, yR, zrL, zrR,
                    ydL, ydR, zrLd, zrRd, vrL, vrR, det, o):
     """Contact, external and gyroscopic generalised forces ``(Fy, Fz, Mx, Mz)`` on one wheelset.
 
-    Track axes, [N, N, N.m, N.m]. ``Fsz``, ``Msx`` (primary vertical force and roll moment on the
+    Track axes, [N, N, N.m, N.m]. ``run`` holds the terms of the speed and the accelerations that the two
+    wheelsets share (:func:`running_terms` of ``V``, ``a_lat`` and ``a_ver``). ``Fsz``, ``Msx`` (primary
+    vertical force and roll moment on the
     wheelset) are needed only by the constrained normal contact. The track irregularity enters
     as the wheelset's lateral shifts relative to the left and the right rail, ``yL``, ``yR`` [m],
     the heights of the two rails at the contacts, ``zrL``, ``zrR`` [m], and their rates ``ydL``,
@@ -335,6 +347,7 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     flange_L, flange_R, F_flange, N_Lz, N_Rz, delta_L + phi, delta_R - phi)``.
     """
     a, r0 = p.a, p.r0
+    inv_v, gyro, g_lat, g_ver, W_dyn = run
     rL, rR, dL, dR = wheelset_geometry_lr(p, yL, yR)
     Ffl = flange_force_lr(p, yL, yR)
     FflL = Ffl if Ffl < 0.0 else 0.0
@@ -348,23 +361,25 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
 
     # creepages (eqs. 10-11), spin eliminated quasi-statically: Omega = 2V/(rL + rR)
     spin = 2.0 / (rL + rR)
-    inv_v = 1.0 / V
     xi_xL = 1.0 + a * kap - rL * spin - a * psid * inv_v
     xi_xR = 1.0 - a * kap - rR * spin + a * psid * inv_v
     vy = yd - V * psi
     xi_yL = (vy - vrL + rL * phid) * inv_v
     xi_yR = (vy - vrR + rR * phid) * inv_v
     om = (psid - V * kap) * inv_v
-    xi_sL = om - math.sin(dL) / r0
-    xi_sR = om + math.sin(dR) / r0
+    if p.geo == GeometryKind.CONE or p.geo == GeometryKind.FLANGE_SPRING:
+        sdL = sdR = p.cone_spin     # the cones' contact angle is lam at every shift
+    else:
+        sdL = math.sin(dL) / r0
+        sdR = math.sin(dR) / r0
+    xi_sL = om - sdL
+    xi_sR = om + sdR
     FxL, FyL, MzL = kalker_forces(xi_xL, xi_yL, xi_sL, p.f33, p.f11, p.f12, p.f22)
     FxR, FyR, MzR = kalker_forces(xi_xR, xi_yR, xi_sR, p.f33, p.f11, p.f12, p.f22)
 
-    gyro = p.i_wy * V / r0
     Mgx = gyro * (psid - V * kap)
     Mgz = -gyro * phid
-    Mex = -p.h_wext * (a_lat / G_ACC - (a_ver / G_ACC) * phi)
-    W_dyn = p.w_fix + p.w_var * a_ver / G_ACC
+    Mex = -p.h_wext * (g_lat - g_ver * phi)
 
     mode = p.normal
     n_iter = 1
@@ -681,6 +696,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
     Q[8] += p.m_t * a_lat
     Q[9] -= p.m_t * (a_ver - G_ACC)
     flexible = p.track != 0
+    run = running_terms(p, V, a_lat, a_ver)
     dd = det
     if flexible and len(det) < 2 * NDET:
         dd = work[40:40 + 2 * NDET]     # the track masses need the per-wheel forces
@@ -688,7 +704,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
         o = 4 * j
         yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd, vrL, vrR = rails_at(p, u, x, j, q[o], qd[o])
         Fy, Fz, Mx, Mz = wheelset_loads(p, q[o], q[o + 1], q[o + 2], q[o + 3], qd[o], qd[o + 1], qd[o + 2],
-                                        qd[o + 3], Q[o + 1], Q[o + 2], V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
+                                        qd[o + 3], Q[o + 1], Q[o + 2], V, kap, a_lat, run, yL, yR, zrL, zrR,
                                         ydL, ydR, zrLd, zrRd, vrL, vrR, dd, NDET * j)
         Q[o] += Fy
         Q[o + 1] += Fz
@@ -972,8 +988,10 @@ class Bogie12(_fast.CompiledKernels, Model):
         self.INPUTS = tuple(replace(iv, start=(1.0 / v["R"] if iv.name == "curvature" else
                                                v["phi_se"] if iv.name == "cant" else iv.start))
                             for iv in type(self).INPUTS)
+        fields = self.geometry.kernel_fields()
+        cone = fields["geo"] in (GeometryKind.CONE, GeometryKind.FLANGE_SPRING)
         self._row = RECORD.row(dict(
-            self.geometry.kernel_fields(), d_f=self._d_flange, a=self.a, n0=self.N0, w0=self.W0,
+            fields, cone_spin=math.sin(fields["lam"]) / fields["r0"] if cone else 0.0, d_f=self._d_flange, a=self.a, n0=self.N0, w0=self.W0,
             w_fix=0.0 if on_wheelsets else self.W_ext, w_var=self.W0 if on_wheelsets else v["m_w"] * G_ACC,
             h_wext=self.h_Wext if on_wheelsets else 0.0, m_load=self.m_load if on_wheelsets else v["m_w"],
             m_t=self.m_t, f11=v["f11"], f12=v["f12"], f22=v["f22"],
