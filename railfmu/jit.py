@@ -160,19 +160,23 @@ HASH_LOCATOR = install_hash_locator(_NB) if _NB is not None else False
 _PYTHON_FORM: dict[int, Callable] = {}
 
 
-def kernel(f: Callable | None = None, *, python_form: Callable | None = None):
+def kernel(f: Callable | None = None, *, python_form: Callable | None = None, inline: bool = False):
     """Compile ``f`` with numba (cached, no GIL, NumPy error model), or return it unchanged.
 
     ``python_form`` (keyword, for ``@kernel(python_form=g)``) is an equivalent NumPy formulation of a
     piece of linear algebra that the Python path runs instead of ``f``'s element loops (which are
     what numba compiles well and plain Python runs slowly); the two may differ only in the
     summation order. Without numba, ``g`` is what the name is bound to.
+
+    ``inline=True`` makes numba inline ``f``'s code into the kernels that call it (``inline="always"``)
+    instead of calling it: the same arithmetic, without the call (whose arguments, each array a struct of
+    several words, go through memory); for a kernel called from few places in a hot loop.
     """
     if f is None:
-        return lambda fn: kernel(fn, python_form=python_form)
+        return lambda fn: kernel(fn, python_form=python_form, inline=inline)
     if _NB is None:
         return python_form or f
-    d = _NB.njit(cache=True, nogil=True, error_model="numpy")(f)
+    d = _NB.njit(cache=True, nogil=True, error_model="numpy", inline="always" if inline else "never")(f)
     if python_form is not None:
         _PYTHON_FORM[id(d)] = python_form
     return d

@@ -328,7 +328,7 @@ def running_terms(p, V, a_lat, a_ver):
     return 1.0 / V, p.i_wy * V / p.r0, a_lat / G_ACC, a_ver / G_ACC, p.w_fix + p.w_var * a_ver / G_ACC
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, run, yL, yR, zrL, zrR,
                    ydL, ydR, zrLd, zrRd, vrL, vrR, det, o):
     """Contact, external and gyroscopic generalised forces ``(Fy, Fz, Mx, Mz)`` on one wheelset.
@@ -551,7 +551,7 @@ def track_mass_rates(p, x, det, cant, agy, agz, out):
             out[iz + h] = (-p.k_rz * x[iz] - p.c_rz * x[iz + h] - (P - p.n0)) / p.m_rz - agz
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def port_loads(u, KB, CB, Q):
     """The secondary suspension's loads from the car body's motion at the pivot, ``Q -= KB up + CB up_dot``.
 
@@ -614,7 +614,7 @@ def _suspension_loads_numpy(p, K, C, q0k, q, qd, kap, Q):
     Q[:] = r.tolist()
 
 
-@jit.kernel(python_form=_suspension_loads_numpy)
+@jit.kernel(python_form=_suspension_loads_numpy, inline=True)
 def suspension_loads(p, K, C, q0k, q, qd, kap, Q):
     """Generalised suspension and curve loads ``Q = -K q - C qd + kap*q0k`` into ``Q`` (12 entries).
 
