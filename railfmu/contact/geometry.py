@@ -113,7 +113,7 @@ def piecewise_wheel(u, lam_e, d1, d2, lam_r, tan_f, r_d2, delta_root, delta_f):
     return r_d2 + tan_f * (u - d2), delta_f
 
 
-@kernel
+@kernel(inline=True)
 def flange_spring_force_lr(yL, yR, d_f, k_f, eps):
     """G1 lateral flange force [N] with the left wheel shifted by ``yL`` towards its rail and the right
     wheel by ``yR`` (each the wheelset's shift relative to that rail, + to the left) [m]; the two differ
@@ -177,7 +177,7 @@ def wheelset_rise_lr(g, yL, yR):
     return rL - g.r0, rR - g.r0
 
 
-@kernel
+@kernel(inline=True)
 def wheelset_geometry_lr(g, yL, yR):
     """``(r_L, r_R, delta_L, delta_R)`` of the geometry in record ``g`` with the wheelset shifted by
     ``yL`` [m] relative to the left rail and by ``yR`` relative to the right rail (+ to the left).
@@ -210,7 +210,7 @@ def flange_force_of(g, y):
     return flange_force_lr(g, y, y)
 
 
-@kernel
+@kernel(inline=True)
 def flange_force_lr(g, yL, yR):
     """Flange-spring force [N] of the geometry in record ``g`` with the per-rail shifts ``yL``, ``yR``
     of :func:`wheelset_geometry_lr` (0 unless G1)."""

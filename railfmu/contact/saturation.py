@@ -62,7 +62,7 @@ _isfinite = math.isfinite
 
 
 # ---------------------------------------------------------------- the laws, once (plain float kernels)
-@kernel
+@kernel(inline=True)
 def heuristic_ratio(beta):
     """The heuristic law's ratio ``alpha(beta)``, no checks (see :func:`heuristic_alpha`)."""
     if beta <= BETA_SATURATION:
@@ -70,7 +70,7 @@ def heuristic_ratio(beta):
     return 1.0 / beta
 
 
-@kernel
+@kernel(inline=True)
 def heuristic_law(Fx, Fy, Mz, N, mu):
     """Heuristic saturation of one wheel, no checks (see :func:`saturate_heuristic`)."""
     if N <= 0.0:
@@ -136,7 +136,7 @@ class SaturationCode(IntEnum):
     SHE = 4                  #: :func:`shen_hedrick_elkins` on each wheel (no spin moment)
 
 
-@kernel
+@kernel(inline=True)
 def saturate_wheelset(law, FxL, FyL, MzL, NL, FxR, FyR, MzR, NR, mu):
     """Both wheels of a wheelset saturated by the law with code ``law`` (:class:`SaturationCode`).
 

@@ -320,7 +320,7 @@ def kinematic(p, yL, yR):
     return z, phi, dz, dphi
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def running_terms(p, V, a_lat, a_ver):
     """The terms of :func:`wheelset_loads` that are the same for both wheelsets, computed once per right-hand
     side: ``1/V`` [s/m], the gyroscopic factor ``i_wy V/r0`` [N.m.s], ``a_lat/g`` and ``a_ver/g`` [-] and the
@@ -481,7 +481,7 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     return Fy, Fz, Mx, Mz
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def rail_relative(u, j, y, yd):
     """Wheelset ``j`` (0 front, 1 rear) at ``y`` [m], ``yd`` [m/s] relative to its two rails.
 
@@ -501,7 +501,7 @@ def rail_relative(u, j, y, yd):
             yd - alr - 0.5 * gar, yd - alr + 0.5 * gar, lvr + 0.5 * clr, lvr - 0.5 * clr)
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def rails_at(p, u, x, j, y, yd):
     """Wheelset ``j`` at ``y`` [m], ``yd`` [m/s] relative to its two rails, on rigid or flexible track.
 
