@@ -245,14 +245,18 @@ class NormalContact(IntEnum):
 #: half wheelbase ``l1`` (for the frame acceleration above each wheelset), the clearance ``d_bs`` and
 #: stiffness ``k_bs`` of the secondary lateral bump stops (``k_bs = 0``: none, Cheng's bogie), and the track:
 #: ``track`` 0 rigid, 1 flexible, with the moving track mass of each rail, laterally ``m_ry``, ``k_ry``,
-#: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`).
+#: ``c_ry`` and vertically ``m_rz``, ``k_rz``, ``c_rz`` (:func:`track_mass_rates`); the non-zero entries of the
+#: suspension's 12 x 12 ``K`` and ``C`` (``sus_*``, :func:`suspension_pattern`); on the cones G0 and G1, whose
+#: contact angle is ``lam`` at every shift, the spin creepage's term ``sin(lam)/r0`` [1/m] (``cone_spin``, 0 on
+#: the other geometries).
 RECORD = jit.RecordType("Bogie12Record", GEOMETRY_FIELDS + (
     ("a", float), ("n0", float), ("w0", float), ("w_fix", float), ("w_var", float), ("h_wext", float),
     ("m_load", float), ("m_t", float),
     ("f11", float), ("f12", float), ("f22", float), ("f33", float), ("mu", float), ("i_wy", float),
     ("k_c", float), ("c_c", float), ("normal", int), ("sat", int), ("l1", float), ("d_bs", float),
     ("k_bs", float), ("track", int), ("m_ry", float), ("k_ry", float), ("c_ry", float), ("m_rz", float),
-    ("k_rz", float), ("c_rz", float)))
+    ("k_rz", float), ("c_rz", float), ("cone_spin", float), ("sus_kp", (int, 13)), ("sus_kc", (int, 144)),
+    ("sus_kv", (float, 144)), ("sus_cp", (int, 13)), ("sus_cc", (int, 144)), ("sus_cv", (float, 144))))
 #: Detail entries per wheelset written by :func:`wheelset_loads`.
 NDET = 17
 #: Scratch floats of one right-hand-side evaluation: 40 for the coordinates, rates and loads, then room for
@@ -316,12 +320,22 @@ def kinematic(p, yL, yR):
     return z, phi, dz, dphi
 
 
-@jit.kernel
-def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
+@jit.kernel(inline=True)
+def running_terms(p, V, a_lat, a_ver):
+    """The terms of :func:`wheelset_loads` that are the same for both wheelsets, computed once per right-hand
+    side: ``1/V`` [s/m], the gyroscopic factor ``i_wy V/r0`` [N.m.s], ``a_lat/g`` and ``a_ver/g`` [-] and the
+    wheelset's vertical load under ``a_ver``, ``w_fix + w_var a_ver/g`` [N]."""
+    return 1.0 / V, p.i_wy * V / p.r0, a_lat / G_ACC, a_ver / G_ACC, p.w_fix + p.w_var * a_ver / G_ACC
+
+
+@jit.kernel(inline=True)
+def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_lat, run, yL, yR, zrL, zrR,
                    ydL, ydR, zrLd, zrRd, vrL, vrR, det, o):
     """Contact, external and gyroscopic generalised forces ``(Fy, Fz, Mx, Mz)`` on one wheelset.
 
-    Track axes, [N, N, N.m, N.m]. ``Fsz``, ``Msx`` (primary vertical force and roll moment on the
+    Track axes, [N, N, N.m, N.m]. ``run`` holds the terms of the speed and the accelerations that the two
+    wheelsets share (:func:`running_terms` of ``V``, ``a_lat`` and ``a_ver``). ``Fsz``, ``Msx`` (primary
+    vertical force and roll moment on the
     wheelset) are needed only by the constrained normal contact. The track irregularity enters
     as the wheelset's lateral shifts relative to the left and the right rail, ``yL``, ``yR`` [m],
     the heights of the two rails at the contacts, ``zrL``, ``zrR`` [m], and their rates ``ydL``,
@@ -333,6 +347,7 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     flange_L, flange_R, F_flange, N_Lz, N_Rz, delta_L + phi, delta_R - phi)``.
     """
     a, r0 = p.a, p.r0
+    inv_v, gyro, g_lat, g_ver, W_dyn = run
     rL, rR, dL, dR = wheelset_geometry_lr(p, yL, yR)
     Ffl = flange_force_lr(p, yL, yR)
     FflL = Ffl if Ffl < 0.0 else 0.0
@@ -346,23 +361,25 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
 
     # creepages (eqs. 10-11), spin eliminated quasi-statically: Omega = 2V/(rL + rR)
     spin = 2.0 / (rL + rR)
-    inv_v = 1.0 / V
     xi_xL = 1.0 + a * kap - rL * spin - a * psid * inv_v
     xi_xR = 1.0 - a * kap - rR * spin + a * psid * inv_v
     vy = yd - V * psi
     xi_yL = (vy - vrL + rL * phid) * inv_v
     xi_yR = (vy - vrR + rR * phid) * inv_v
     om = (psid - V * kap) * inv_v
-    xi_sL = om - math.sin(dL) / r0
-    xi_sR = om + math.sin(dR) / r0
+    if p.geo == GeometryKind.CONE or p.geo == GeometryKind.FLANGE_SPRING:
+        sdL = sdR = p.cone_spin     # the cones' contact angle is lam at every shift
+    else:
+        sdL = math.sin(dL) / r0
+        sdR = math.sin(dR) / r0
+    xi_sL = om - sdL
+    xi_sR = om + sdR
     FxL, FyL, MzL = kalker_forces(xi_xL, xi_yL, xi_sL, p.f33, p.f11, p.f12, p.f22)
     FxR, FyR, MzR = kalker_forces(xi_xR, xi_yR, xi_sR, p.f33, p.f11, p.f12, p.f22)
 
-    gyro = p.i_wy * V / r0
     Mgx = gyro * (psid - V * kap)
     Mgz = -gyro * phid
-    Mex = -p.h_wext * (a_lat / G_ACC - (a_ver / G_ACC) * phi)
-    W_dyn = p.w_fix + p.w_var * a_ver / G_ACC
+    Mex = -p.h_wext * (g_lat - g_ver * phi)
 
     mode = p.normal
     n_iter = 1
@@ -464,7 +481,7 @@ def wheelset_loads(p, y, z, phi, psi, yd, zd, phid, psid, Fsz, Msx, V, kap, a_la
     return Fy, Fz, Mx, Mz
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def rail_relative(u, j, y, yd):
     """Wheelset ``j`` (0 front, 1 rear) at ``y`` [m], ``yd`` [m/s] relative to its two rails.
 
@@ -484,7 +501,7 @@ def rail_relative(u, j, y, yd):
             yd - alr - 0.5 * gar, yd - alr + 0.5 * gar, lvr + 0.5 * clr, lvr - 0.5 * clr)
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def rails_at(p, u, x, j, y, yd):
     """Wheelset ``j`` at ``y`` [m], ``yd`` [m/s] relative to its two rails, on rigid or flexible track.
 
@@ -534,7 +551,7 @@ def track_mass_rates(p, x, det, cant, agy, agz, out):
             out[iz + h] = (-p.k_rz * x[iz] - p.c_rz * x[iz + h] - (P - p.n0)) / p.m_rz - agz
 
 
-@jit.kernel
+@jit.kernel(inline=True)
 def port_loads(u, KB, CB, Q):
     """The secondary suspension's loads from the car body's motion at the pivot, ``Q -= KB up + CB up_dot``.
 
@@ -590,26 +607,47 @@ def port_forces(x, u, p, KP, CP, out, o):
         out[o] -= bump_stop(p, x[8], u)
 
 
-def _suspension_loads_numpy(K, C, q0k, q, qd, kap, Q):
+def _suspension_loads_numpy(p, K, C, q0k, q, qd, kap, Q):
     r = -(K @ q) - (C @ qd)
     if kap != 0.0:
         r += kap * np.asarray(q0k)
     Q[:] = r.tolist()
 
 
-@jit.kernel(python_form=_suspension_loads_numpy)
-def suspension_loads(K, C, q0k, q, qd, kap, Q):
-    """Generalised suspension and curve loads ``Q = -K q - C qd + kap*q0k`` into ``Q`` (12 entries)."""
+@jit.kernel(python_form=_suspension_loads_numpy, inline=True)
+def suspension_loads(p, K, C, q0k, q, qd, kap, Q):
+    """Generalised suspension and curve loads ``Q = -K q - C qd + kap*q0k`` into ``Q`` (12 entries).
+
+    Compiled, each row sums over the non-zero entries of ``K`` and ``C`` only, which the record ``p`` holds
+    row by row (:func:`suspension_pattern`; 54 of the 288 with Cheng's bogie), in column order: the same sums,
+    to the bit, as over all 12 columns, since a zero entry adds an exact 0 to a finite partial sum (which is
+    never -0). ``K`` and ``C`` are what the NumPy form of the Python path multiplies.
+    """
+    kp, kc, kv, cp, cc, cv = p.sus_kp, p.sus_kc, p.sus_kv, p.sus_cp, p.sus_cc, p.sus_cv
     for i in range(12):
         s1 = 0.0
+        for k in range(kp[i], kp[i + 1]):
+            s1 += kv[k] * q[kc[k]]
         s2 = 0.0
-        for j in range(12):
-            s1 += K[i, j] * q[j]
-            s2 += C[i, j] * qd[j]
+        for k in range(cp[i], cp[i + 1]):
+            s2 += cv[k] * qd[cc[k]]
         Q[i] = -s1 - s2
     if kap != 0.0:
         for i in range(12):
             Q[i] += kap * q0k[i]
+
+
+def suspension_pattern(K: np.ndarray, C: np.ndarray) -> dict[str, tuple]:
+    """The record fields of :func:`suspension_loads` for the 12 x 12 matrices ``K`` and ``C``: for each, the row
+    pointers (``sus_kp``, ``sus_cp``: row ``i``'s entries are ``ptr[i] .. ptr[i + 1] - 1``), the columns
+    (``sus_kc``, ``sus_cc``) and the values (``sus_kv``, ``sus_cv``) of the non-zero entries, row by row."""
+    out: dict[str, tuple] = {}
+    for name, M in (("k", K), ("c", C)):
+        rows = [np.flatnonzero(M[i]).tolist() for i in range(12)]
+        out[f"sus_{name}p"] = tuple(np.cumsum([0] + [len(r) for r in rows]).tolist())
+        out[f"sus_{name}c"] = tuple(j for r in rows for j in r)
+        out[f"sus_{name}v"] = tuple(float(M[i, j]) for i, r in enumerate(rows) for j in r)
+    return out
 
 
 @jit.kernel
@@ -651,13 +689,14 @@ def rhs_into(x, u, prm, mats, det, out, work):
             qd[o + 2] = dpk * ydm + dzk * ydh / p.a + (zrLd - zrRd) * inv_2a
             kin[2 * j] = dzk
             kin[2 * j + 1] = dpk
-    suspension_loads(K, C, q0k, q, qd, kap, Q)
+    suspension_loads(p, K, C, q0k, q, qd, kap, Q)
     port_loads(u, KB, CB, Q)
     if p.k_bs != 0.0:
         Q[8] += bump_stop(p, q[8], u)
     Q[8] += p.m_t * a_lat
     Q[9] -= p.m_t * (a_ver - G_ACC)
     flexible = p.track != 0
+    run = running_terms(p, V, a_lat, a_ver)
     dd = det
     if flexible and len(det) < 2 * NDET:
         dd = work[40:40 + 2 * NDET]     # the track masses need the per-wheel forces
@@ -665,7 +704,7 @@ def rhs_into(x, u, prm, mats, det, out, work):
         o = 4 * j
         yL, yR, zrL, zrR, ydL, ydR, zrLd, zrRd, vrL, vrR = rails_at(p, u, x, j, q[o], qd[o])
         Fy, Fz, Mx, Mz = wheelset_loads(p, q[o], q[o + 1], q[o + 2], q[o + 3], qd[o], qd[o + 1], qd[o + 2],
-                                        qd[o + 3], Q[o + 1], Q[o + 2], V, kap, a_lat, a_ver, yL, yR, zrL, zrR,
+                                        qd[o + 3], Q[o + 1], Q[o + 2], V, kap, a_lat, run, yL, yR, zrL, zrR,
                                         ydL, ydR, zrLd, zrRd, vrL, vrR, dd, NDET * j)
         Q[o] += Fy
         Q[o + 1] += Fz
@@ -949,8 +988,10 @@ class Bogie12(_fast.CompiledKernels, Model):
         self.INPUTS = tuple(replace(iv, start=(1.0 / v["R"] if iv.name == "curvature" else
                                                v["phi_se"] if iv.name == "cant" else iv.start))
                             for iv in type(self).INPUTS)
+        fields = self.geometry.kernel_fields()
+        cone = fields["geo"] in (GeometryKind.CONE, GeometryKind.FLANGE_SPRING)
         self._row = RECORD.row(dict(
-            self.geometry.kernel_fields(), d_f=self._d_flange, a=self.a, n0=self.N0, w0=self.W0,
+            fields, cone_spin=math.sin(fields["lam"]) / fields["r0"] if cone else 0.0, d_f=self._d_flange, a=self.a, n0=self.N0, w0=self.W0,
             w_fix=0.0 if on_wheelsets else self.W_ext, w_var=self.W0 if on_wheelsets else v["m_w"] * G_ACC,
             h_wext=self.h_Wext if on_wheelsets else 0.0, m_load=self.m_load if on_wheelsets else v["m_w"],
             m_t=self.m_t, f11=v["f11"], f12=v["f12"], f22=v["f22"],
@@ -958,7 +999,7 @@ class Bogie12(_fast.CompiledKernels, Model):
             k_bs=0.0 if on_wheelsets else v["k_bs"], track=int(flexible),
             **{k: (p[k] if flexible else 0.0) for k in TRACK_FIELDS},
             normal=("penalty", "constrained", "paper").index(self._normal),
-            sat=saturation_code(self.SATURATION_LAW_OF_OPTION[self._sat_mode])))
+            sat=saturation_code(self.SATURATION_LAW_OF_OPTION[self._sat_mode]), **suspension_pattern(K, C)))
         self._set_kernel_args(RECORD, self._row, self.K, self.C, self._q0_per_kappa, self._inv_mass,
                               K16[:12, 12:], C16[:12, 12:], K16[12:, :], C16[12:, :])
 
