@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .errors import IntegrationError, ModelError
 
@@ -133,6 +132,7 @@ class Scipy:
     def advance(self, f: Rhs, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
         if t1 <= t0:
             return np.array(x0, dtype=float)
+        from scipy.integrate import solve_ivp   # here, not at the top: half a second of imports RK4 never needs
         sol = solve_ivp(f, (t0, t1), np.asarray(x0, dtype=float), method=self.method, rtol=self.rtol,
                         atol=self.atol, max_step=self.max_step)
         if not sol.success:

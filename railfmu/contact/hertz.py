@@ -38,9 +38,6 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from scipy.optimize import brentq
-from scipy.special import ellipe, ellipk
-
 from ._checks import bad, finite, positive
 
 #: Young's modulus of wheel and rail steel [Pa] (model_spec.md 0.3).
@@ -53,6 +50,7 @@ _INF = math.inf
 
 def _ratio_of_k(k: float) -> float:
     """Curvature-sum ratio (>= 1) that produces the ellipse axis ratio ``k`` in (0, 1)."""
+    from scipy.special import ellipe, ellipk   # imported on use: a model that needs no ellipse loads no scipy
     m = 1.0 - k * k
     K = ellipk(m)
     E = ellipe(m)
@@ -84,12 +82,14 @@ def axis_ratio(curvature_ratio: float) -> float:
                   "check the radii: such a contact is a line contact, not Hertzian")
     if _ratio_of_k(hi) > R:
         return hi
+    from scipy.optimize import brentq
     return brentq(lambda k: _ratio_of_k(k) - R, lo, hi, xtol=1e-15, rtol=1e-15, maxiter=200)
 
 
 def _mn_of_k(k: float) -> tuple[float, float]:
     if k >= 1.0:
         return 1.0, 1.0
+    from scipy.special import ellipe
     E = ellipe(1.0 - k * k)
     m = (2.0 * E / (math.pi * k * k)) ** (1.0 / 3.0)
     return m, k * m
