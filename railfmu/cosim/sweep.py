@@ -14,7 +14,7 @@ import os
 import shutil
 import signal
 import sys
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
@@ -145,8 +145,9 @@ def finished(job: Job, fp: str | None = None) -> dict | None:
     return s
 
 
-#: Modules the local workers import before their first run (numba, scipy and fmpy cost about a second).
-WORKER_PRELOAD = ("numpy", "scipy.integrate", "scipy.linalg", "fmpy", "fmpy.fmi2", "numba",
+#: Modules the local workers import before their first run (numpy, numba and fmpy: about half a second). What
+#: else the FMUs need (their slave modules, the kernels, scipy where a model uses it) the preload loads.
+WORKER_PRELOAD = ("numpy", "fmpy", "fmpy.fmi2", "numba",
                   "railfmu.cosim.master", "railfmu.cosim.results", "railfmu.cosim.sweep")
 
 
@@ -258,10 +259,11 @@ def _worker_loop(conn) -> None:
     conn.close()
 
 
-def _run_local_pool(todo: Iterable[Job], first: Job, workers: int, stop: StopFlag, got: Callable[[dict], None],
+def _run_local_pool(todo: Iterable[Job], ctx, workers: int, stop: StopFlag, got: Callable[[dict], None],
                     failed: Callable[[Job, str], None],
                     stamp_before: Callable[[str], tuple | None] = lambda run_id: None) -> None:
-    """At most ``workers`` runs at once, in worker processes forked from the forkserver that live for many runs.
+    """At most ``workers`` runs at once, in worker processes of ``ctx`` (:func:`_worker_server`) that live for
+    many runs.
 
     A worker gets its next job as soon as it has sent the last one's result, so the fork and the warm-up of a
     process (page faults after the fork, first calls) are paid once per worker, not per run. A worker that dies
@@ -270,11 +272,9 @@ def _run_local_pool(todo: Iterable[Job], first: Job, workers: int, stop: StopFla
     """
     from multiprocessing.connection import wait
 
-    ctx = _pool_context()
     pending = iter(todo)
     more = True
     pool: dict[Any, dict] = {}     # process sentinel -> {proc, conn, job (None: idle)}
-    preload_dir = None
 
     def start_worker() -> dict | None:
         here, there = ctx.Pipe(duplex=True)
@@ -298,7 +298,6 @@ def _run_local_pool(todo: Iterable[Job], first: Job, workers: int, stop: StopFla
             failed(job, msg[1])
 
     try:
-        preload_dir = _announce_preload(first)
         while True:
             if stop():
                 return
@@ -361,6 +360,22 @@ def _run_local_pool(todo: Iterable[Job], first: Job, workers: int, stop: StopFla
             st["conn"].close()
             if st["job"] is not None:
                 _drop_partial(st["job"], st["proc"].pid)
+
+
+@contextmanager
+def _worker_server(first: Job):
+    """The multiprocessing context of a local sweep's workers, its forkserver started at once: the server's
+    imports and preload (about a second) then go on while the sweep checks the scenario, takes its lock and
+    reads what ``--resume`` keeps. On exit the server is ended and its preload folder removed."""
+    ctx = _pool_context()
+    preload_dir = None
+    try:
+        preload_dir = _announce_preload(first)
+        if ctx.get_start_method() == "forkserver":
+            from multiprocessing import forkserver
+            forkserver.ensure_running()      # starts the server and returns; the first fork waits for its preload
+        yield ctx
+    finally:
         _stop_forkserver()
         os.environ.pop(_PRELOAD_ENV, None)
         if preload_dir is not None:
@@ -374,20 +389,29 @@ def _announce_preload(job: Job) -> Path | None:
     """Name the sweep's FMUs and a fresh extraction folder for the forkserver's preload
     (:mod:`railfmu.cosim._preload`): every worker then starts with their code and kernels loaded.
     Returns the folder (removed by the caller after the sweep), or None if there is nothing to preload."""
-    fmus = []
-    for spec in job.raw.get("fmus", {}).values():
-        try:
-            p = _fmu_file(job, str(spec.get("fmu")))
-        except RailFmuError:
-            continue
-        if p.is_file() and str(p.resolve()) not in fmus:
-            fmus.append(str(p.resolve()))
+    fmus = _sweep_fmus(job)[0]
     if not fmus:
         return None
     from .master import own_temp_dir
     d = own_temp_dir("preload")
     os.environ[_PRELOAD_ENV] = json.dumps({"dir": str(d), "fmus": fmus})
     return d
+
+
+def _sweep_fmus(job: Job) -> tuple[list[str], bool]:
+    """The FMU files of ``job``'s scenario that exist (resolved, each once), and whether they all do."""
+    fmus, complete = [], True
+    for spec in job.raw.get("fmus", {}).values():
+        try:
+            p = _fmu_file(job, str(spec.get("fmu")))
+        except RailFmuError:
+            complete = False
+            continue
+        if not p.is_file():
+            complete = False
+        elif str(p.resolve()) not in fmus:
+            fmus.append(str(p.resolve()))
+    return fmus, complete
 
 
 def _stamp(job: Job) -> tuple | None:
@@ -437,11 +461,21 @@ def _end_processes(procs: list) -> None:
 
 
 def _stop_forkserver() -> None:
-    """End the forkserver this process started (it would otherwise live until this process exits)."""
+    """End the forkserver this process started (it would otherwise live until this process exits).
+
+    Its workers are ended by then and it holds nothing to finalise (the preload folder is this process's to
+    remove), so it is killed rather than told to exit: an exit tears its interpreter down (numba, numpy and
+    the FMUs' modules, about 0.25 s) while the sweep waits. Its pid is this process's unreaped child until
+    ``_stop`` collects it, so the signal cannot reach another process."""
     try:
         from multiprocessing import forkserver
         fs = getattr(forkserver, "_forkserver", None)
-        if fs is not None and getattr(fs, "_forkserver_pid", None) and hasattr(fs, "_stop"):
+        pid = getattr(fs, "_forkserver_pid", None) if fs is not None else None
+        if pid and hasattr(fs, "_stop"):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
             fs._stop()
     except Exception:  # pragma: no cover - best effort: the server also ends when this process does
         pass
@@ -478,28 +512,35 @@ def run_sweep(sc: Scenario, out_dir: Path, *, workers: int = 1, scheduler: str |
     out_dir = Path(out_dir)
     from .master import check_scenario, default_fmu_dir
     fmu_dir = Path(fmu_dir if fmu_dir is not None else default_fmu_dir()).resolve()
-    # build missing built-in FMUs once, and check every value against their modelDescriptions, before any run
-    n = len(sc.grid(reduced))
+    jobs = jobs_for(sc, out_dir, reduced, fmu_dir)
+    n = len(jobs)
     if n > MAX_RUNS:
         sizes = " x ".join(str(len(a.reduced if reduced and a.reduced else a.values)) for a in sc.sweep)
         raise ScenarioError(f"{sc.where()}: the grid has {sizes} = {n:.3g} runs, more than the {MAX_RUNS:g} a sweep "
                             f"may have; give fewer values on an axis, or split the sweep into several")
-    check_scenario(sc, fmu_dir, log=lambda m: print(m, file=sys.stderr),
-                   runs_at_once=1 if scheduler else workers)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ScenarioError(f"--out {str(out_dir)!r}: cannot create the results folder ({e.strerror}); give a "
-                            f"folder you can write to") from None
-    with sweep_lock(out_dir):
-        return _run_sweep_locked(sc, out_dir, workers, scheduler, resume, reduced, fmu_dir, progress,
-                                 stop_after, on_result)
+    local_pool = workers > 1 and not scheduler and n > 1
+    with ExitStack() as stack:
+        ctx = None
+        if local_pool and _sweep_fmus(jobs[0])[1]:     # the workers' server starts now, its FMUs are there
+            ctx = stack.enter_context(_worker_server(jobs[0]))
+        # build missing built-in FMUs once, and check every value against their modelDescriptions, before any run
+        check_scenario(sc, fmu_dir, log=lambda m: print(m, file=sys.stderr),
+                       runs_at_once=1 if scheduler else workers)
+        if local_pool and ctx is None:                 # after the build, so that it preloads the FMUs built
+            ctx = stack.enter_context(_worker_server(jobs[0]))
+        try:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise ScenarioError(f"--out {str(out_dir)!r}: cannot create the results folder ({e.strerror}); give a "
+                                f"folder you can write to") from None
+        with sweep_lock(out_dir):
+            return _run_sweep_locked(sc, jobs, out_dir, workers, scheduler, resume, progress, stop_after,
+                                     on_result, ctx)
 
 
-def _run_sweep_locked(sc, out_dir, workers, scheduler, resume, reduced, fmu_dir, progress, stop_after,
-                      on_result) -> list[dict]:
+def _run_sweep_locked(sc, jobs, out_dir, workers, scheduler, resume, progress, stop_after, on_result,
+                      ctx) -> list[dict]:
     import itertools
-    jobs = jobs_for(sc, out_dir, reduced, fmu_dir)
     _drop_all_partial(out_dir)   # under the lock, a half-written file is a leftover of a sweep that was killed
     done: dict[str, dict] = {}
     started: dict[str, tuple[Job, tuple | None]] = {}   # the runs this sweep started, and their summary files then
@@ -557,7 +598,7 @@ def _run_sweep_locked(sc, out_dir, workers, scheduler, resume, reduced, fmu_dir,
                     except RailFmuError as e:
                         failed(j, str(e))
             else:
-                _run_local_pool(todo, jobs[0], workers, stop, got, failed,
+                _run_local_pool(todo, ctx, workers, stop, got, failed,
                                 lambda rid: started[rid][1] if rid in started else None)
     finally:
         if bar:
