@@ -316,15 +316,13 @@ class _Fmu:
 class _Instance(_Fmu):
     """One FMU instance: its slave, its variables and its log."""
 
-    def __init__(self, name: str, path: Path, workdir: Path, md=None):
-        from fmpy import extract
+    def __init__(self, name: str, path: Path, workdir: Path | None, md=None, unzip: str | None = None):
+        """``unzip``: an extraction of ``path`` to load (from :class:`Unpacked`); else it is unpacked into
+        ``workdir``."""
         from fmpy.fmi2 import FMU2Slave
 
         super().__init__(name, path, md)
-        try:
-            self.unzip = extract(str(path), unzipdir=str(workdir / name))
-        except Exception as e:  # fmpy raises plain exceptions for broken archives
-            raise ScenarioError(f"FMU instance {name!r}: cannot unpack {path}: {e}") from None
+        self.unzip = unzip if unzip is not None else _unpack(name, path, Path(workdir) / name)
         try:
             self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                                    modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
@@ -377,6 +375,56 @@ class _Instance(_Fmu):
         if self._log_key is not None:
             _LOG_ROUTER.unregister(self._log_key)
             self._log_key = None
+
+
+def _unpack(name: str, path: Path, dest: Path) -> str:
+    """Unpack FMU ``path`` of instance ``name`` into ``dest``; the folder."""
+    from fmpy import extract
+    try:
+        return extract(str(path), unzipdir=str(dest))
+    except Exception as e:  # fmpy raises plain exceptions for broken archives
+        raise ScenarioError(f"FMU instance {name!r}: cannot unpack {path}: {e}") from None
+
+
+class Unpacked:
+    """FMUs read and unpacked once for the many runs of one process (a sweep's worker, a sweep run in-process).
+
+    The first run that uses an FMU file for an instance name parses its modelDescription and unpacks it, under
+    one temporary folder; a later run with the same file (same path, size and modification time: a rebuilt
+    file is read afresh) and instance name takes both from here. Every run still loads the binary and makes
+    FMU instances of its own, so its result is the one it has alone. :meth:`close` removes the folder.
+    """
+
+    def __init__(self) -> None:
+        self._dir: Path | None = None
+        self._described: dict[tuple, _Fmu] = {}
+        self._unzipped: dict[tuple, str] = {}
+
+    def described(self, name: str, path: Path) -> _Fmu:
+        """FMU ``path`` of instance ``name`` as its modelDescription describes it."""
+        try:
+            key = (_file_key(path), name)
+        except OSError:      # not there: read as without this cache, which says why
+            return _Fmu(name, path)
+        if key not in self._described:
+            self._described[key] = _Fmu(name, path)
+        return self._described[key]
+
+    def unzipped(self, name: str, path: Path) -> str:
+        """The folder FMU ``path`` of instance ``name`` is unpacked in."""
+        key = (_file_key(path), name)
+        if key not in self._unzipped:
+            if self._dir is None:
+                self._dir = own_temp_dir("work")
+            self._unzipped[key] = _unpack(name, path, self._dir / f"{len(self._unzipped)}_{name}")
+        return self._unzipped[key]
+
+    def close(self) -> None:
+        self._described.clear()
+        self._unzipped.clear()
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
 
 
 class _LogRouter:
@@ -944,7 +992,8 @@ def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
 def run_scenario(sc: Scenario, *, overrides: Mapping[str, Any] | None = None, fmu_dir: Path | None = None,
                  progress: Callable[[int, int], None] | None = None,
                  log: Callable[[str], None] | None = None,
-                 should_stop: Callable[[], bool] | None = None, keep_on_stop: bool = False) -> RunResult:
+                 should_stop: Callable[[], bool] | None = None, keep_on_stop: bool = False,
+                 unpacked: Unpacked | None = None) -> RunResult:
     """Run a scenario through its FMUs.
 
     Parameters
@@ -960,24 +1009,28 @@ def run_scenario(sc: Scenario, *, overrides: Mapping[str, Any] | None = None, fm
     should_stop : callable, optional
         Polled before every step; when it returns True the run ends with :class:`Interrupted`, or, with
         ``keep_on_stop``, with status ``"stopped"`` and what was computed up to then.
+    unpacked : Unpacked, optional
+        Where the FMUs were read and unpacked by earlier runs of this process (a sweep's); by default each
+        is unpacked for this run into a folder removed after it.
     """
     overrides = dict(overrides or {})
     paths = {f.instance: locate_fmu(f.fmu, fmu_dir, log=log) for f in sc.fmus}
-    described = {n: _Fmu(n, p) for n, p in paths.items()}
+    described = {n: unpacked.described(n, p) if unpacked else _Fmu(n, p) for n, p in paths.items()}
     b = bind(sc, described, overrides)
     check_budget(sc, b)
     pl = plan(b)
-    work = own_temp_dir("work")
+    work = own_temp_dir("work") if unpacked is None else None
     insts: dict[str, _Instance] = {}
     try:
         for n, path in paths.items():
-            insts[n] = _Instance(n, path, work, described[n].md)
+            insts[n] = _Instance(n, path, work, described[n].md, unpacked.unzipped(n, path) if unpacked else None)
         initialise(sc, insts, b)
         data, end = step(sc, insts, b, pl, progress, should_stop, keep_on_stop)
     finally:
         for i in insts.values():
             i.close()
-        shutil.rmtree(work, ignore_errors=True)
+        if work is not None:
+            shutil.rmtree(work, ignore_errors=True)
     done = end["done"]
     tt = sc.start + sc.step * np.arange(done + 1)
     units = {q: _unit(v.unit) for inst, v, q in b.rec}

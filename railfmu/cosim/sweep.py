@@ -105,15 +105,16 @@ def fingerprint(job: Job, sc: Scenario | None = None) -> str:
     return h.hexdigest()
 
 
-def run_job(job: Job, should_stop: Callable[[], bool] | None = None) -> dict:
-    """Run one grid point and persist it; returns its summary. Top-level so that pools can pickle it."""
+def run_job(job: Job, should_stop: Callable[[], bool] | None = None, unpacked=None) -> dict:
+    """Run one grid point and persist it; returns its summary. Top-level so that pools can pickle it.
+    ``unpacked``: the :class:`~railfmu.cosim.master.Unpacked` FMUs of this process's earlier runs."""
     from .master import run_scenario
     from .results import summary, write_csv, write_json
 
     sc = parse_scenario(job.raw, Path(job.path) if job.path else None)
     runs = Path(job.out_dir) / "runs"
     r = run_scenario(sc, overrides=job.overrides, fmu_dir=Path(job.fmu_dir) if job.fmu_dir else None,
-                     should_stop=should_stop)
+                     should_stop=should_stop, unpacked=unpacked)
     s = summary(sc, r, job.point)
     s["run_id"] = job.run_id
     s["fingerprint"] = fingerprint(job, sc)
@@ -216,11 +217,11 @@ def failed_summary(sc: Scenario, job: Job, message: str) -> dict:
             "metric_units": {}, "persisted": False}
 
 
-def _run_one(job: Job, stop: StopFlag) -> tuple[str, Any]:
+def _run_one(job: Job, stop: StopFlag, unpacked) -> tuple[str, Any]:
     """One run in a worker: ``("ok", summary)`` or ``("error", why it has none)``."""
     from .master import Interrupted
     try:
-        return "ok", run_job(job, should_stop=stop)
+        return "ok", run_job(job, should_stop=stop, unpacked=unpacked)
     except Interrupted:
         return "error", "stopped by SIGTERM before the run finished; nothing of it was kept"
     except RailFmuError as e:
@@ -231,32 +232,40 @@ def _run_one(job: Job, stop: StopFlag) -> tuple[str, Any]:
 
 def _worker_loop(conn) -> None:
     """A worker that lives for many runs: it runs the jobs that come through ``conn`` one after another (each
-    run with FMU instances of its own, as :func:`run_job` makes them) and sends back each run's message. It
-    ends on None, on a closed pipe, after a run that SIGTERM stopped, or at once on a SIGTERM between runs."""
+    run with FMU instances of its own, as :func:`run_job` makes them, from FMUs the worker unpacks once) and
+    sends back each run's message. It ends on None, on a closed pipe, after a run that SIGTERM stopped, or at
+    once on a SIGTERM between runs; its unpacked FMUs go with it (after a SIGKILL, with the next railfmu
+    process's temporary folder, :func:`~railfmu.cosim.master.own_temp_dir`)."""
+    from .master import Unpacked
     signal.signal(signal.SIGINT, signal.SIG_IGN)    # Ctrl-C reaches the whole process group: the parent decides
     stop = StopFlag()      # the parent's SIGTERM ends the run at its next step, so its temporary files go too
     busy = [False]
+    unpacked = Unpacked()
 
     def on_term(signum, frame):
         stop.signum = signum
         if not busy[0]:
-            os._exit(0)    # waiting for a job: nothing to end cleanly
+            unpacked.close()
+            os._exit(0)    # waiting for a job: nothing else to end cleanly
     signal.signal(signal.SIGTERM, on_term)
-    while stop.signum is None:
-        try:
-            job = conn.recv()
-        except (EOFError, OSError):
-            return
-        if job is None:
-            return
-        busy[0] = True
-        msg = _run_one(job, stop)
-        busy[0] = False
-        try:
-            conn.send(msg)
-        except (BrokenPipeError, OSError):
-            return
-    conn.close()
+    try:
+        while stop.signum is None:
+            try:
+                job = conn.recv()
+            except (EOFError, OSError):
+                return
+            if job is None:
+                return
+            busy[0] = True
+            msg = _run_one(job, stop, unpacked)
+            busy[0] = False
+            try:
+                conn.send(msg)
+            except (BrokenPipeError, OSError):
+                return
+        conn.close()
+    finally:
+        unpacked.close()
 
 
 def _run_local_pool(todo: Iterable[Job], ctx, workers: int, stop: StopFlag, got: Callable[[dict], None],
@@ -587,16 +596,20 @@ def _run_sweep_locked(sc, jobs, out_dir, workers, scheduler, resume, progress, s
             elif scheduler:
                 _run_dask(sc, todo, scheduler, stop, got, failed)
             elif workers == 1 or n_todo <= 1:
-                from .master import Interrupted
-                for j in todo:
-                    if stop():
-                        break
-                    try:
-                        got(run_job(j, should_stop=stop))
-                    except Interrupted:
-                        break
-                    except RailFmuError as e:
-                        failed(j, str(e))
+                from .master import Interrupted, Unpacked
+                unpacked = Unpacked()
+                try:
+                    for j in todo:
+                        if stop():
+                            break
+                        try:
+                            got(run_job(j, should_stop=stop, unpacked=unpacked))
+                        except Interrupted:
+                            break
+                        except RailFmuError as e:
+                            failed(j, str(e))
+                finally:
+                    unpacked.close()
             else:
                 _run_local_pool(todo, ctx, workers, stop, got, failed,
                                 lambda rid: started[rid][1] if rid in started else None)
