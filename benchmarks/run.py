@@ -731,8 +731,10 @@ from railfmu.cosim.scenario import load_scenario
 from railfmu.cosim.sweep import run_sweep
 sc = load_scenario({path!r})
 series = []
+times = []
 me = os.getpid()
 def on_result(s):
+    times.append(time.perf_counter() - t)
     kids = children_of(me)
     series.append([len(series) + 1, rss_kb(), sum(rss_kb(k) for k in kids), max([rss_kb(k) for k in kids] or [0]),
                    rss_kb(field="VmHWM"), sum(rss_kb(k, "VmHWM") for k in kids)])
@@ -741,7 +743,8 @@ t = time.perf_counter()
 res = run_sweep(sc, Path(out), workers={workers}, fmu_dir=Path({fmu_dir!r}), progress=False, on_result=on_result)
 wall = time.perf_counter() - t
 import shutil; shutil.rmtree(out, ignore_errors=True)
-print(json.dumps({{"wall_s": wall, "runs": len(res), "series": series, "hwm_self_kb": rss_kb(field="VmHWM")}}))
+print(json.dumps({{"wall_s": wall, "runs": len(res), "series": series, "result_s": times,
+                  "hwm_self_kb": rss_kb(field="VmHWM")}}))
 """
 
 _RUN_CHILD = r"""
@@ -802,12 +805,27 @@ def jit_warm_up() -> dict:
             "compile_cold_cache_s": cold["warm_up_s"], "load_warm_cache_s": warm["warm_up_s"]}
 
 
+def steady_throughput(result_s: list[float], workers: int) -> tuple[float, float]:
+    """Runs per second [1/s] of a sweep once each of its ``workers`` has sent its first result, and when that
+    was [s after the sweep's start]: the runs finished after the ``workers``-th result over the time from it to
+    the last. With runs of equal length this is the workers' summed rate, free of the sweep's start cost."""
+    t = sorted(result_s)
+    if len(t) <= workers:
+        return math.nan, t[-1] if t else math.nan
+    return (len(t) - workers) / (t[-1] - t[workers - 1]), t[workers - 1]
+
+
 def sweep_scaling(path: Path, fmu_dir: Path) -> dict:
     r1 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=1, fmu_dir=str(fmu_dir)))
     r2 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=2, fmu_dir=str(fmu_dir)))
+    x1, first1 = steady_throughput(r1["result_s"], 1)
+    x2, first2 = steady_throughput(r2["result_s"], 2)
     return {"runs": r1["runs"], "t1_s": r1["wall_s"], "t2_s": r2["wall_s"],
             "runs_per_s_1": r1["runs"] / r1["wall_s"], "runs_per_s_2": r2["runs"] / r2["wall_s"],
-            "efficiency": r1["wall_s"] / (2.0 * r2["wall_s"])}
+            "efficiency": r1["wall_s"] / (2.0 * r2["wall_s"]),
+            "steady_runs_per_s_1": x1, "steady_runs_per_s_2": x2, "steady_efficiency": x2 / (2.0 * x1),
+            "first_results_s_1": first1, "first_results_s_2": first2,
+            "result_s_1": r1["result_s"], "result_s_2": r2["result_s"]}
 
 
 def memory(path: Path, fmu_dir: Path) -> dict:
@@ -943,6 +961,11 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
                  f"{s['runs_per_s_1']:.2f} / {s['runs_per_s_2']:.2f} runs/s", "", "-"))
     rows.append(("sweep 2-worker efficiency t1/(2 t2)", f"{100 * s['efficiency']:.0f} %",
                  f">= {100 * TARGET_EFFICIENCY:g} %", ok(s["efficiency"] >= TARGET_EFFICIENCY)))
+    rows.append(("  steady state, after each worker's first result: 2 workers / 2 x 1",
+                 f"{100 * s['steady_efficiency']:.0f} % ({s['steady_runs_per_s_2']:.2f} / "
+                 f"{s['steady_runs_per_s_1']:.2f} runs/s)", "", "-"))
+    rows.append(("  the start: first result (of every worker) after, 1 worker / 2 workers",
+                 f"{s['first_results_s_1']:.2f} / {s['first_results_s_2']:.2f} s", "", "-"))
     m = r["memory"]
     rows.append(("peak RSS, three-FMU run (earthquake_curve)", f"{m['three_fmu_run_peak_rss_mb']:.0f} MB", "", "-"))
     rows.append((f"peak RSS, {m['sweep_runs']}-run sweep, parent + 2 workers",
