@@ -164,6 +164,11 @@ targets = ["bogie.V", "track.V"]
 unit = "km/h"
 values = {speeds}
 """
+    # the same sweep with runs ten times as long (100 s each): how the 2 workers scale when the runs, not the
+    # fixed start of the workers, make up the sweep
+    files["sweep_long"] = files["sweep_speed"].replace(f"stop = {size['sweep_stop']}",
+                                                      f"stop = {10 * size['sweep_stop']}") \
+        .replace('name = "bench_sweep"', 'name = "bench_sweep_long"')
     mem_speeds = np.linspace(100.0, 400.0, size["mem_runs"]).round(4).tolist()
     files["sweep_memory"] = files["sweep_speed"].replace(f"stop = {size['sweep_stop']}",
                                                         f"stop = {size['mem_stop']}") \
@@ -981,6 +986,10 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
                  f"{s['steady_runs_per_s_1']:.2f} runs/s)", "", "-"))
     rows.append(("  the start: first result (of every worker) after, 1 worker / 2 workers",
                  f"{s['first_results_s_1']:.2f} / {s['first_results_s_2']:.2f} s", "", "-"))
+    s = r.get("sweep_long")
+    if s:
+        rows.append((f"  the same {s['runs']} runs ten times as long: efficiency t1/(2 t2) (1 / 2 workers)",
+                     f"{100 * s['efficiency']:.0f} % ({s['t1_s']:.1f} s / {s['t2_s']:.1f} s)", "", "-"))
     m = r["memory"]
     rows.append(("peak RSS, three-FMU run (earthquake_curve)", f"{m['three_fmu_run_peak_rss_mb']:.0f} MB", "", "-"))
     rows.append((f"peak RSS, {m['sweep_runs']}-run sweep, parent + 2 workers",
@@ -1076,6 +1085,7 @@ def main(argv=None) -> int:
         res["native_call_costs"] = native_call_costs(fmu_dir)
         print("  sweep scaling ...", file=sys.stderr)
         res["sweep"] = sweep_scaling(scen["sweep_speed"], fmu_dir)
+        res["sweep_long"] = sweep_scaling(scen["sweep_long"], fmu_dir)
         print("  memory ...", file=sys.stderr)
         res["memory"] = memory(scen["sweep_memory"], fmu_dir)
         res["benchmark_wall_s"] = time.perf_counter() - t_all
