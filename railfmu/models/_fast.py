@@ -371,6 +371,7 @@ class CompiledKernels:
 M_LEN, M_NBUF, M_NXS, M_NDATA, M_NU, M_NX, M_NY, M_NMATS = range(8)
 M_MATS = 8
 #: data: the RK4 step h [s] at 0, then the state limits (nxs), the inputs' lower bounds (nu), upper bounds (nu)
+#: (then a model's own numbers: the matrices for the advance-kernel models)
 D_H, D_LIM = 0, 1
 
 carray = None          # without numba (or with RAILFMU_JIT=0, which must not import it): no native step
@@ -420,16 +421,17 @@ def _advance_step_template(buf, xs, meta, data, prm, t, h):
     nxs = meta[M_NXS]
     lo = D_LIM + nxs
     hi = lo + nu
-    U = np.empty((1, nu))
+    s0 = meta[M_NDATA] - (2 + nu + nxs + ny)    # the step's scratch, at the end of data (no allocation)
+    ts = data[s0:s0 + 2]
+    U = data[s0 + 2:s0 + 2 + nu].reshape((1, nu))
+    X = data[s0 + 2 + nu:s0 + 2 + nu + nxs].reshape((1, nxs))
+    Y = data[s0 + 2 + nu + nxs:s0 + 2 + nu + nxs + ny].reshape((1, ny))
     for i in range(nu):
         if not (data[lo + i] <= buf[i] <= data[hi + i]):
             return 1
         U[0, i] = buf[i]
-    ts = np.empty(2)
     ts[0] = t
     ts[1] = t + h
-    X = np.empty((1, nxs))
-    Y = np.empty((1, ny))
     if ADV(xs[:nxs], U, ts, data[D_H], prm, MATS(data, meta), data[D_LIM:D_LIM + nxs], X, Y) != 1:  # noqa: F821
         return 2
     for i in range(ny):
@@ -507,7 +509,8 @@ def speed_bounds(nu: int, v_max: float) -> tuple[np.ndarray, np.ndarray]:
 
 def pack_native(nbuf: int, nxs: int, nu: int, nx: int, ny: int, h: float, lim: np.ndarray, lo: np.ndarray,
                 hi: np.ndarray, mats: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """``(meta, data)`` of a native step (layout above)."""
+    """``(meta, data)`` of a native step with an advance kernel (layout above; data ends with the step's
+    scratch: the interval's two times, the inputs, the state and the outputs)."""
     meta = [0, nbuf, nxs, 0, nu, nx, ny, len(mats)]
     parts = [np.array([h], dtype=float), np.asarray(lim, dtype=float), np.asarray(lo, dtype=float),
              np.asarray(hi, dtype=float)]
@@ -516,6 +519,8 @@ def pack_native(nbuf: int, nxs: int, nu: int, nx: int, ny: int, h: float, lim: n
         meta += [off, a.shape[0], a.shape[1] if a.ndim == 2 else 0]
         parts.append(np.ascontiguousarray(a, dtype=float).ravel())
         off += a.size
+    parts.append(np.zeros(2 + nu + nxs + ny))
+    off += 2 + nu + nxs + ny
     meta[M_LEN] = len(meta)
     meta[M_NDATA] = off
     return np.array(meta, dtype=np.int64), np.concatenate(parts)
