@@ -44,9 +44,9 @@ TARGET_MEM_GROWTH = 0.05     # "flat": RSS growth over the last 90 % of a 100-ru
 # durations [s of simulated time] and sizes: full, quick
 SIZES = {
     "full": dict(direct=10.0, python=2.0, fmu=10.0, cosim=10.0, sweep_runs=16, sweep_stop=10.0,
-                 mem_runs=100, mem_stop=0.5, repeats=3),
+                 mem_runs=100, mem_stop=0.5, repeats=3, short_repeats=9),
     "quick": dict(direct=2.0, python=0.5, fmu=1.0, cosim=2.0, sweep_runs=4, sweep_stop=1.0,
-                  mem_runs=100, mem_stop=0.05, repeats=1),
+                  mem_runs=100, mem_stop=0.05, repeats=1, short_repeats=1),
 }
 
 
@@ -1052,14 +1052,14 @@ def main(argv=None) -> int:
         res["jit"] = jit_warm_up()
         print("  throughput ...", file=sys.stderr)
         res["throughput"] = {
-            "Bogie12_direct": direct_throughput(Bogie12, size["direct"], size["repeats"]),
+            "Bogie12_direct": direct_throughput(Bogie12, size["direct"], size["short_repeats"]),
             "Bogie12_python": direct_throughput(Bogie12, size["python"], 1, python=True),
-            "RollerRig_direct": direct_throughput(RollerRig, size["direct"], size["repeats"]),
+            "RollerRig_direct": direct_throughput(RollerRig, size["direct"], size["short_repeats"]),
             "RollerRig_python": direct_throughput(RollerRig, size["python"], 1, python=True),
-            "Bogie12_fmu": fmu_throughput(scen["bogie_alone"], fmu_dir, size["repeats"]),
-            "RollerRig_fmu": fmu_throughput(scen["rig_alone"], fmu_dir, size["repeats"]),
+            "Bogie12_fmu": fmu_throughput(scen["bogie_alone"], fmu_dir, size["short_repeats"]),
+            "RollerRig_fmu": fmu_throughput(scen["rig_alone"], fmu_dir, size["short_repeats"]),
         }
-        res["bogie12_profile"] = bogie12_profile(size["direct"], size["repeats"])
+        res["bogie12_profile"] = bogie12_profile(size["direct"], size["short_repeats"])
         print("  irregular against perfect track ...", file=sys.stderr)
         res["irregularity"] = irregularity_cost(size["direct"], size["repeats"])
         print("  standard-profile table against the cone ...", file=sys.stderr)
