@@ -31,7 +31,8 @@ SCRIPT = textwrap.dedent("""
             s.setupExperiment(startTime=0.0)
             s.enterInitializationMode()
             s.exitInitializationMode()
-            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+            for j in range(4):      # the first doStep runs in Python, the others by the model's native step
+                s.doStep(currentCommunicationPoint=j * 1e-3, communicationStepSize=1e-3)
             slaves.append(s)
     for s in slaves:
         s.terminate()
