@@ -28,10 +28,8 @@ ENV = "RAILFMU_SWEEP_PRELOAD"
 def _warm(model_class) -> None:
     import numpy as np
     m = model_class()
-    native = getattr(m, "native_step", None)       # the FMU's doStep as a C function (made or loaded here)
-    if native is not None:
-        nu, nx, ny = len(m.default_inputs()), len(type(m).STATES), len(m.OUTPUTS)
-        native(5e-4, 2 * nu + nx + ny + 1, nu, nx, ny)
+    from ..models.warmup import native_step
+    native_step(m)                                  # the FMU's doStep as a C function (made or loaded here)
     if not getattr(m, "compiled", False):
         return
     x = m.initial_state()

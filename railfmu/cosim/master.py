@@ -916,7 +916,7 @@ class _LoopInst(ctypes.Structure):
     """One instance for the C stepping loop (``rf_inst`` of railfmu/fmu/native/runner_loop.c)."""
     _p, _n = ctypes.c_void_p, ctypes.c_size_t
     _fields_ = [("c", _p), ("step", _p), ("get", _p), ("set", _p), ("gvr", _p), ("ng", _n), ("gval", _p),
-                ("svr", _p), ("ns", _n), ("sval", _p), ("fsrc", _p), ("fpos", _p), ("cur", _p), ("prev", _p),
+                ("svr", _p), ("ns", _n), ("sval", _p), ("fsrc", _p), ("fpos", _p), ("prev", _p),
                 ("nrec", _n), ("rpos", _p), ("rcol", _p)]
 
 
@@ -1074,10 +1074,11 @@ def _step_in_c(loop, sc: Scenario, insts, b: Binding, p: _Plan, calls: dict, pre
         return a.ctypes.data
 
     table = (_LoopInst * len(names))()
+    recorded = {col[0]: col for col in columns}
     for i, n in enumerate(names):
         c, dll = calls[n], insts[n].slave.dll
         srcs = p.feeds[n][1]
-        rec = next(col for col in columns if col[0] == n) if any(col[0] == n for col in columns) else None
+        rec = recorded.get(n)
         at = rec[2] if rec is not None else np.zeros(0, dtype=np.intp)
         addr = lambda f: ctypes.cast(dll[f], ctypes.c_void_p).value  # noqa: E731
         table[i] = _LoopInst(
@@ -1086,7 +1087,7 @@ def _step_in_c(loop, sc: Scenario, insts, b: Binding, p: _Plan, calls: dict, pre
             svr=ctypes.cast(c._svr, ctypes.c_void_p).value, ns=c._ns, sval=ptr(c._sval),
             fsrc=ptr(np.array([names.index(src) for src, _ in srcs] or [0], dtype=L)),
             fpos=ptr(np.array([j for _, j in srcs] or [0], dtype=L)),
-            cur=ptr(np.zeros(max(1, len(srcs)))), prev=ptr(np.array(prev[n] if len(srcs) else [0.0], dtype=float)),
+            prev=ptr(np.array(prev[n] if len(srcs) else [0.0], dtype=float)),
             nrec=len(at), rpos=ptr(np.array(list(at) or [0], dtype=L)),
             rcol=ptr(np.array([rec[1] + j for j in range(len(at))] or [0], dtype=L)))
     order = np.array([names.index(n) for n in b.order], dtype=L)

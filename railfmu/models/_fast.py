@@ -36,6 +36,20 @@ def finite(v):
     return True
 
 
+@jit.kernel
+def bisect_right(a, x):
+    """Where ``x`` goes in the ascending 1-D array ``a`` after any equal entries (``bisect.bisect_right``)."""
+    lo = 0
+    hi = a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < a[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
 def _scratch_list(n):
     return [0.0] * n
 
@@ -465,7 +479,7 @@ _NATIVE: dict = {}
 def native_cfunc(name: str, step: Callable, prm_dtype: np.dtype | None) -> Callable | None:
     """The C function (numba cfunc, cached on disk) around a native step kernel ``step(buf, xs, meta, data,
     prm, t, h)``; ``prm_dtype`` is the parameter record's dtype (None: ``prm`` is float64). None without numba."""
-    if not AVAILABLE or carray is None:
+    if carray is None:
         return None
     key = (name, prm_dtype)
     got = _NATIVE.get(key)
@@ -507,20 +521,24 @@ def speed_bounds(nu: int, v_max: float) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def native_arrays(nbuf: int, nxs: int, nu: int, nx: int, ny: int, parts, extra=(), nmats: int = 0
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """``(meta, data)`` of a native step (layout above): ``data`` is ``parts`` (numbers and arrays) one after
+    another, ``meta`` the sizes, the number of matrices and then ``extra`` (a step kernel's own integers)."""
+    data = np.concatenate([np.ravel(np.asarray(p, dtype=float)) for p in parts])
+    meta = [M_MATS + len(extra), nbuf, nxs, len(data), nu, nx, ny, nmats, *extra]
+    return np.array(meta, dtype=np.int64), data
+
+
 def pack_native(nbuf: int, nxs: int, nu: int, nx: int, ny: int, h: float, lim: np.ndarray, lo: np.ndarray,
                 hi: np.ndarray, mats: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
     """``(meta, data)`` of a native step with an advance kernel (layout above; data ends with the step's
     scratch: the interval's two times, the inputs, the state and the outputs)."""
-    meta = [0, nbuf, nxs, 0, nu, nx, ny, len(mats)]
-    parts = [np.array([h], dtype=float), np.asarray(lim, dtype=float), np.asarray(lo, dtype=float),
-             np.asarray(hi, dtype=float)]
-    off = sum(len(p) for p in parts)
+    parts = [[h], lim, lo, hi]
+    off = 1 + len(lim) + len(lo) + len(hi)
+    where = []
     for a in mats:
-        meta += [off, a.shape[0], a.shape[1] if a.ndim == 2 else 0]
-        parts.append(np.ascontiguousarray(a, dtype=float).ravel())
+        where += [off, a.shape[0], a.shape[1] if a.ndim == 2 else 0]
         off += a.size
-    parts.append(np.zeros(2 + nu + nxs + ny))
-    off += 2 + nu + nxs + ny
-    meta[M_LEN] = len(meta)
-    meta[M_NDATA] = off
-    return np.array(meta, dtype=np.int64), np.concatenate(parts)
+    return native_arrays(nbuf, nxs, nu, nx, ny, parts + [np.ascontiguousarray(a) for a in mats]
+                         + [np.zeros(2 + nu + nxs + ny)], where, len(mats))

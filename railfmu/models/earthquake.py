@@ -168,14 +168,7 @@ def record_at(tau, t_rec, a):
     n = t_rec.shape[0]
     if tau >= t_rec[n - 1]:
         return a[n - 1]
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if t_rec[mid] <= tau:
-            lo = mid
-        else:
-            hi = mid
+    lo = _fast.bisect_right(t_rec, tau) - 1
     if t_rec[lo] == tau:
         return a[lo]
     slope = (a[lo + 1] - a[lo]) / (t_rec[lo + 1] - t_rec[lo])
@@ -203,7 +196,7 @@ def native_step_kernel(buf, xs, meta, data, prm, t, h):
     [s], then the record's times, lateral and vertical accelerations (``meta[M_MATS]`` samples each)."""
     n = meta[_fast.M_MATS]
     ay, az = ground_acceleration(t + h, data[0], data[1:1 + n], data[1 + n:1 + 2 * n], data[1 + 2 * n:1 + 3 * n])
-    if not (math.isfinite(ay) and math.isfinite(az)) or meta[_fast.M_NY] != 2:
+    if not (math.isfinite(ay) and math.isfinite(az)):
         return 3
     off = meta[_fast.M_NU] + meta[_fast.M_NX]
     buf[off] = ay
@@ -302,7 +295,6 @@ class Earthquake(Model):
         cf = _fast.native_cfunc("earthquake_Earthquake", native_step_kernel, None)
         if cf is None or (nu, nx, ny) != (0, 0, 2):
             return None
-        n = len(self.t_rec)
-        meta = np.array([_fast.M_MATS + 1, nbuf, 0, 1 + 3 * n, nu, nx, ny, 0, n], dtype=np.int64)
-        data = np.concatenate([[self._t_delay], self.t_rec, self.a_rec[0], self.a_rec[1]])
+        meta, data = _fast.native_arrays(nbuf, 0, nu, nx, ny, [[self._t_delay], self.t_rec, self.a_rec],
+                                         [len(self.t_rec)])
         return _fast.NativeStep(cf, meta, data, np.zeros(1))

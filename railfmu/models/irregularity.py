@@ -71,15 +71,7 @@ def profile_at(p, s0, period, uniform, grid, rv, rm, val, der):
         j = min(max(int((p - s0) / h), 0), n - 2)
         t = (p - (s0 + j * h)) / h
     else:
-        lo = 0      # bisect_right(grid, p) - 1, kept within [0, n - 2]
-        hi = n
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if p < grid[mid]:
-                hi = mid
-            else:
-                lo = mid + 1
-        j = min(max(lo - 1, 0), n - 2)
+        j = min(max(_fast.bisect_right(grid, p) - 1, 0), n - 2)
         h = grid[j + 1] - grid[j]
         t = (p - grid[j]) / h
     t2 = t * t
@@ -136,11 +128,10 @@ def native_step_kernel(buf, xs, meta, data, prm, t, h):
     channels' scales, then the grid (``meta[M_MATS]`` positions) and the values and slopes (positions x
     ``meta[M_MATS + 1]`` channels each); no grid: every output is 0."""
     nu = meta[_fast.M_NU]
-    ny = meta[_fast.M_NY]
     n = meta[_fast.M_MATS]
     nc = meta[_fast.M_MATS + 1]
     s = _fast.rk4_distance(xs[0], buf[0], t, h, data[0])
-    if not (math.isfinite(s) and abs(s) <= data[1]) or ny != 4 * nc:
+    if not (math.isfinite(s) and abs(s) <= data[1]):
         return 2
     out = np.zeros(4 * nc)
     if n > 0:
@@ -250,8 +241,6 @@ class TrackIrregularity(Model):
             n, parts = 0, [head + [0.0, 0.0] + [0.0] * nc]
         else:
             s0, period, uniform, grid, rv, rm = self._grid()
-            n, parts = len(grid), [head + [period, uniform] + list(self._scale), grid, rv.ravel(), rm.ravel()]
-        meta = np.array([_fast.M_MATS + 2, nbuf, 1, 0, nu, nx, ny, 0, n, nc], dtype=np.int64)
-        data = np.concatenate([np.asarray(p, dtype=float) for p in parts])
-        meta[_fast.M_NDATA] = len(data)
+            n, parts = len(grid), [head + [period, uniform] + list(self._scale), grid, rv, rm]
+        meta, data = _fast.native_arrays(nbuf, 1, nu, nx, ny, parts, [n, nc])
         return _fast.NativeStep(cf, meta, data, np.zeros(1))

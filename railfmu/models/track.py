@@ -57,14 +57,7 @@ def layout_at(s, table):
         return table[1, 0], table[2, 0]
     if s >= table[0, n - 1]:
         return table[1, n - 1], table[2, n - 1]
-    lo = 0          # the last break point at or before s (as bisect.bisect_right(positions, s) - 1)
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if table[0, mid] <= s:
-            lo = mid
-        else:
-            hi = mid
+    lo = _fast.bisect_right(table[0], s) - 1      # the last break point at or before s
     w = (s - table[0, lo]) / (table[0, lo + 1] - table[0, lo])
     return (table[1, lo] + w * (table[1, lo + 1] - table[1, lo]),
             table[2, lo] + w * (table[2, lo + 1] - table[2, lo]))
@@ -76,13 +69,12 @@ def native_step_kernel(buf, xs, meta, data, prm, t, h):
     ``railfmu.integrate.RK4(data[0]).advance`` (exact for a held V), the state check, the outputs at the new s.
     data: the RK4 step [s], the limit of |s| [m], then the layout table (3 rows of ``meta[M_MATS]`` points)."""
     nu = meta[_fast.M_NU]
-    ny = meta[_fast.M_NY]
     n = meta[_fast.M_MATS]
     s = _fast.rk4_distance(xs[0], buf[0], t, h, data[0])
     if not (math.isfinite(s) and abs(s) <= data[1]):
         return 2
     k, c = layout_at(s, data[2:2 + 3 * n].reshape((3, n)))
-    if not (math.isfinite(k) and math.isfinite(c)) or ny != 2:
+    if not (math.isfinite(k) and math.isfinite(c)):
         return 3
     xs[0] = s
     buf[nu] = s
@@ -224,6 +216,5 @@ class TrackCurvature(Model):
         if cf is None or (nu, nx, ny) != (1, 1, 2):
             return None
         table = self.layout.table
-        meta = np.array([_fast.M_MATS + 1, nbuf, 1, 2 + table.size, nu, nx, ny, 0, table.shape[1]], dtype=np.int64)
-        data = np.concatenate([[h, self._limits[0]], table.ravel()])
+        meta, data = _fast.native_arrays(nbuf, 1, nu, nx, ny, [[h, self._limits[0]], table], [table.shape[1]])
         return _fast.NativeStep(cf, meta, data, np.zeros(1))

@@ -25,20 +25,32 @@ typedef struct {
     size_t ns;
     double *sval;                   /* the values set */
     const long *fsrc, *fpos;        /* per input: the source instance and the position in its gval */
-    double *cur, *prev;             /* per input: its source's value now, and the inputs of the step before */
+    double *prev;                   /* per input: its source's value at the step before (extrapolation) */
     size_t nrec;                    /* recorded Real values: position in gval -> column of the row */
     const long *rpos, *rcol;
 } rf_inst;
 
 enum { RF_GET = 1, RF_SET = 2, RF_STEP = 3 };
+enum { RF_HOLD, RF_JACOBI_EXTRAPOLATE, RF_MIDSTEP };   /* how a connected input is fed */
 
-static void inputs_now(const rf_inst *in, const rf_inst *self) {
-    for (size_t j = 0; j < self->ns; j++) self->cur[j] = in[self->fsrc[j]].gval[self->fpos[j]];
+/* x's connected inputs from their sources' values now: held, extrapolated over the step (Jacobi, from the
+ * second step: u + (u - u_before)/2) or the mid-step estimate (Gauss-Seidel: (u + u_before)/2); the status
+ * of fmi2SetReal. */
+static int feed(const rf_inst *in, rf_inst *x, int how) {
+    for (size_t j = 0; j < x->ns; j++) {
+        double u = in[x->fsrc[j]].gval[x->fpos[j]];
+        if (how == RF_HOLD) {
+            x->sval[j] = u;
+            continue;
+        }
+        x->sval[j] = how == RF_JACOBI_EXTRAPOLATE ? u + 0.5 * (u - x->prev[j]) : 0.5 * (u + x->prev[j]);
+        x->prev[j] = u;
+    }
+    return (int)x->set(x->c, x->svr, x->ns, x->sval);
 }
 
-static int set_inputs(rf_inst *self) {
-    return (int)self->set(self->c, self->svr, self->ns, self->sval);
-}
+/* a call answered above fmi2Warning: say which, and end the chunk with the steps done before this one */
+#define FAIL(i, call, status) do { bad[0] = (i); bad[1] = (call); bad[2] = (status); return k - k0; } while (0)
 
 /* Steps k = k0 .. k1-1 of t = t0 + k*h; row k+1 of data (ncol columns) gets each step's recorded values.
  * Returns the number of steps done; when a call answered above fmi2Warning, bad[0..2] = instance, call
@@ -54,52 +66,21 @@ long rf_steps(rf_inst *in, long n, const long *order, int jacobi, int extrapolat
         double t = t0 + k * h;
         int st;
         if (jacobi) {
-            for (long i = 0; i < n; i++) {
-                rf_inst *x = &in[i];
-                if (!x->ns) continue;
-                inputs_now(in, x);
-                for (size_t j = 0; j < x->ns; j++) {
-                    double u = x->cur[j];
-                    if (extrapolate && k > 0) {
-                        x->sval[j] = u + 0.5 * (u - x->prev[j]);
-                        x->prev[j] = u;
-                    } else {
-                        x->sval[j] = u;
-                    }
-                }
-                if ((st = set_inputs(x)) > fmi2Warning) { bad[0] = i; bad[1] = RF_SET; bad[2] = st; return k - k0; }
-            }
+            int how = extrapolate && k > 0 ? RF_JACOBI_EXTRAPOLATE : RF_HOLD;
             for (long i = 0; i < n; i++)
-                if ((st = (int)in[i].step(in[i].c, t, h, fmi2True)) > fmi2Warning) {
-                    bad[0] = i; bad[1] = RF_STEP; bad[2] = st; return k - k0;
-                }
+                if (in[i].ns && (st = feed(in, &in[i], how)) > fmi2Warning) FAIL(i, RF_SET, st);
             for (long i = 0; i < n; i++)
-                if (in[i].ng && (st = (int)in[i].get(in[i].c, in[i].gvr, in[i].ng, in[i].gval)) > fmi2Warning) {
-                    bad[0] = i; bad[1] = RF_GET; bad[2] = st; return k - k0;
-                }
+                if ((st = (int)in[i].step(in[i].c, t, h, fmi2True)) > fmi2Warning) FAIL(i, RF_STEP, st);
+            for (long i = 0; i < n; i++)
+                if (in[i].ng && (st = (int)in[i].get(in[i].c, in[i].gvr, in[i].ng, in[i].gval)) > fmi2Warning)
+                    FAIL(i, RF_GET, st);
         } else {
             for (long o = 0; o < n; o++) {
                 long i = order[o];
                 rf_inst *x = &in[i];
-                if (x->ns) {
-                    inputs_now(in, x);
-                    for (size_t j = 0; j < x->ns; j++) {
-                        double u = x->cur[j];
-                        if (extrapolate) {
-                            x->sval[j] = 0.5 * (u + x->prev[j]);
-                            x->prev[j] = u;
-                        } else {
-                            x->sval[j] = u;
-                        }
-                    }
-                    if ((st = set_inputs(x)) > fmi2Warning) { bad[0] = i; bad[1] = RF_SET; bad[2] = st; return k - k0; }
-                }
-                if ((st = (int)x->step(x->c, t, h, fmi2True)) > fmi2Warning) {
-                    bad[0] = i; bad[1] = RF_STEP; bad[2] = st; return k - k0;
-                }
-                if (x->ng && (st = (int)x->get(x->c, x->gvr, x->ng, x->gval)) > fmi2Warning) {
-                    bad[0] = i; bad[1] = RF_GET; bad[2] = st; return k - k0;
-                }
+                if (x->ns && (st = feed(in, x, extrapolate ? RF_MIDSTEP : RF_HOLD)) > fmi2Warning) FAIL(i, RF_SET, st);
+                if ((st = (int)x->step(x->c, t, h, fmi2True)) > fmi2Warning) FAIL(i, RF_STEP, st);
+                if (x->ng && (st = (int)x->get(x->c, x->gvr, x->ng, x->gval)) > fmi2Warning) FAIL(i, RF_GET, st);
             }
         }
         double *row = data + (size_t)(k + 1) * (size_t)ncol;
