@@ -157,6 +157,56 @@ def install_hash_locator(nb) -> bool:
 HASH_LOCATOR = install_hash_locator(_NB) if _NB is not None else False
 
 
+def install_lean_cache_load(nb) -> bool:
+    """Load railfmu's cached kernels without numba's compiler set-up (about 0.3 s of every process's start).
+
+    Before it loads a cached function numba refreshes its target context: it imports and registers every
+    implementation it could compile (``numba.np``, ``numba.cpython``, ``numba.typed``, ...), which a
+    compiled function loaded from the cache does not use. What loaded code does need is what that refresh
+    adds to LLVM's symbol table: the NRT (the runtime that arrays made inside a kernel need) and the hash
+    secrets of ``numba.cpython.hashing``; the rest of the table (numba's C helpers, the math functions)
+    comes with the target context itself. For the caches of :func:`install_hash_locator` (and only those)
+    the load then does exactly that and nothing more; a cache miss compiles as always, and the compiler
+    refreshes the context itself. Uses numba's internal ``Cache.load_overload``, for the numba versions in
+    :data:`TESTED_NUMBA` only: on others (or if it moved) numba's own load is kept.
+    """
+    if ".".join(nb.__version__.split(".")[:2]) not in TESTED_NUMBA:
+        return False
+    try:
+        from numba.core import caching
+        cache_cls = caching.Cache
+        numba_load = cache_cls.load_overload
+        cache_cls._load_overload, cache_cls._guard_against_spurious_io_errors   # noqa: B018 - both must exist
+    except Exception:  # noqa: BLE001 - internal API moved: keep numba's own load
+        return False
+    if getattr(numba_load, "_railfmu_lean", False):
+        return True              # installed by another copy of the package in this process
+
+    ready: list = []
+
+    def load_overload(self, sig, target_context):
+        locator = getattr(getattr(self, "_impl", None), "locator", None)
+        if not getattr(locator, "_railfmu_pkg", ""):
+            return numba_load(self, sig, target_context)
+        if not ready:
+            from numba.core.runtime import rtsys
+            import numba.cpython.hashing  # noqa: F401 - registers the hash secrets' symbols
+            rtsys.initialize(target_context)
+            ready.append(True)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._railfmu_lean = True
+    load_overload.__doc__ = numba_load.__doc__
+    cache_cls.load_overload = load_overload
+    return True
+
+
+#: True when railfmu's cached kernels load without numba's compiler set-up (:func:`install_lean_cache_load`).
+LEAN_CACHE_LOAD = install_lean_cache_load(_NB) if HASH_LOCATOR and not os.environ.get("RAILFMU_FULL_CACHE_LOAD") \
+    else False
+
+
 _PYTHON_FORM: dict[int, Callable] = {}
 
 
@@ -279,5 +329,5 @@ class RecordType:
         return a
 
 
-__all__ = ["AVAILABLE", "HASH_LOCATOR", "TESTED_NUMBA", "RecordType", "install_hash_locator", "kernel",
-           "physics_source_hash", "python", "specialise"]
+__all__ = ["AVAILABLE", "HASH_LOCATOR", "LEAN_CACHE_LOAD", "TESTED_NUMBA", "RecordType", "install_hash_locator",
+           "install_lean_cache_load", "kernel", "physics_source_hash", "python", "specialise"]

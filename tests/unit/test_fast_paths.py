@@ -344,6 +344,51 @@ def test_the_source_hash_cache_is_used_only_on_tested_numba_versions():
     assert railfmu_jit.install_hash_locator(Untested()) is False
 
 
+_CACHED_LOAD_SCRIPT = """
+import sys
+import numpy as np
+from railfmu import jit
+from railfmu.models.bogie12 import Bogie12
+m = Bogie12()
+x = m.initial_state({"y1": 3e-3, "psi1": 1e-3, "y1_dot": 0.02})
+u = m.default_inputs()
+values = np.r_[m.rhs(0.0, x, u), m.outputs(0.0, x, u)]
+# numba's compiler set-up imports numba.np.arraymath; a load from the cache alone does not need it
+print(jit.LEAN_CACHE_LOAD, "numba.np.arraymath" in sys.modules)
+print(" ".join(repr(float(v)) for v in values))
+import numba
+sort_sum = numba.njit(lambda a: np.sum(np.sort(a)))     # a compilation after the lean loads
+print(repr(float(sort_sum(np.array([3.0, 1.0, 2.5])))))
+"""
+
+
+@jit
+def test_cached_kernels_load_without_the_compiler_set_up_and_give_the_same_numbers():
+    """railfmu.jit.install_lean_cache_load: the same cached code, loaded without numba's refresh; a compilation
+    afterwards still works (the compiler sets itself up)."""
+    import numba
+    tested = ".".join(numba.__version__.split(".")[:2]) in railfmu_jit.TESTED_NUMBA
+
+    def run(**env):
+        out = subprocess.run([sys.executable, "-c", _CACHED_LOAD_SCRIPT], env=dict(os.environ, **env),
+                             capture_output=True, text=True, timeout=600)
+        assert out.returncode == 0, out.stderr
+        return out.stdout.strip().splitlines()
+
+    run()                                    # fills the cache if this test is the first to use these kernels
+    lean = run()
+    full = run(RAILFMU_FULL_CACHE_LOAD="1")
+    assert lean[0].split() == (["True", "False"] if tested else ["False", "True"])
+    assert full[0].split() == ["False", "True"]
+    assert lean[1] == full[1]                # bit for bit: the same machine code
+    assert lean[2] == full[2] == repr(6.5)
+
+    class Untested:
+        __version__ = "0.99.0"
+
+    assert railfmu_jit.install_lean_cache_load(Untested()) is False
+
+
 def test_the_kernel_status_says_compiled_or_why_not_and_only_a_missing_numba_is_a_fault():
     """What the FMUs' instantiation message says about the kernels (railfmu.jit.status)."""
     import subprocess
