@@ -643,7 +643,7 @@ def _quotient_limits() -> tuple[tuple[str, str, float, str, str], ...]:
     """Limits on a quotient of two parameters of one FMU, ``(a, b, most a/b, what a/b counts, unless)``: the
     FMUs check them at initialisation; the runner checks them before any FMU is loaded (``unless``: a
     parameter that, when set, makes the limit moot)."""
-    from ..models.earthquake import MAX_SYNTHETIC_SAMPLES
+    from ..parameters.earthquake import MAX_SYNTHETIC_SAMPLES
     from ..track.synthesis import MAX_GRID_POINTS
     return (("duration", "dt_gen", MAX_SYNTHETIC_SAMPLES, "samples of the synthetic record", "record_file"),
             ("L_track", "ds", MAX_GRID_POINTS, "points of the synthesised track grid", "irregularity_file"))

@@ -45,7 +45,7 @@ else:  # pragma: no cover
 
 from ..errors import ScenarioError
 from ..errors import nearest
-from ..fmu.build import FMU_NAMES as BUILTIN_FMUS
+from ..fmu import FMU_NAMES as BUILTIN_FMUS
 from ..units import UNITS, canonical, to_si
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"

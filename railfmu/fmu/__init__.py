@@ -6,3 +6,6 @@
 :mod:`~railfmu.fmu.build` the build and validation, :mod:`~railfmu.fmu.docs`
 the variable reference. Importing this package imports no pythonfmu.
 """
+
+#: The FMUs railfmu ships, each built from ``fmu_src/<name>.py`` (here, so that naming them imports nothing).
+FMU_NAMES: tuple[str, ...] = ("Bogie12", "RollerRig", "TrackCurvature", "Earthquake", "TrackIrregularity", "CarBody")

@@ -36,14 +36,13 @@ Behaviour the FMI standard asks for and pythonfmu leaves to the slave:
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
 import re
 from enum import IntEnum
 from pathlib import Path
-from typing import Any, ClassVar, Iterable
+from typing import Any, ClassVar
 
 import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -53,6 +52,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 from .. import __version__
 from ..errors import RailFmuError
 from ..integrate import RK4, ModelRhs, Scipy
+from .sources import package_hash
 from .spec import SOLVERS, Kind, VarSpec, build_specs, resolve_parameter_set
 
 #: Relative tolerance on the communication point [-]: |t - t_FMU| <= TIME_TOL*max(1 s, |t|) is accepted,
@@ -79,25 +79,6 @@ class Mode(IntEnum):
     TERMINATED = 3
 _HASH_RE = re.compile(r'BUNDLE_HASH\s*=\s*"([0-9a-f]+)"')
 _FILES_RE = re.compile(r"BUNDLE_FILES\s*=\s*(\(.*?\))", re.S)
-
-
-def package_hash(pkg_dir: Path, files: Iterable[str] | None = None) -> str:
-    """SHA-256 of a package's Python sources (relative paths and bytes, ``_bundle.py`` excluded): all of
-    them, or only ``files`` (paths relative to ``pkg_dir``)."""
-    h = hashlib.sha256()
-    if files is None:
-        chosen = [p for p in Path(pkg_dir).rglob("*.py") if "__pycache__" not in p.parts]
-    else:
-        chosen = [Path(pkg_dir) / f for f in files]
-    for f in sorted(chosen):
-        rel = f.relative_to(pkg_dir).as_posix()
-        if rel == "_bundle.py":
-            continue
-        h.update(rel.encode())
-        h.update(b"\0")
-        h.update(f.read_bytes())
-        h.update(b"\0")
-    return h.hexdigest()
 
 
 def _own_package():

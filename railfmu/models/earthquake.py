@@ -38,12 +38,12 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from scipy.linalg import expm
 
 from .. import jit
 from ..datafile import Column, read_lines, read_table
 from ..errors import ModelError, ParameterError
 from ..parameters import ParameterSet
+from ..parameters.earthquake import MAX_SYNTHETIC_SAMPLES
 from ..units import G_ACC
 from . import _fast
 from .base import Model, Option, Var
@@ -59,8 +59,6 @@ _AT2_UNITS = {"G": G_ACC, "CM/S/S": 0.01, "CM/SEC/SEC": 0.01, "CM/S2": 0.01, "CM
 RECORD_COLUMNS = (Column("time", "s", "a time"), Column("a_y", "m/s2", "an acceleration"),
                   Column("a_z", "m/s2", "an acceleration", required=False))
 _HINT = "give an existing PEER .AT2 or CSV file"
-#: Most samples of a synthetic record (``duration / dt_gen``): a million take a few seconds to generate.
-MAX_SYNTHETIC_SAMPLES = 1_000_000
 
 
 def _default_earthquake() -> ParameterSet:
@@ -143,6 +141,7 @@ def kanai_tajimi(n: int, dt: float, omega_g: float, zeta_g: float, rng: np.rando
     """
     A = np.array([[0.0, 1.0], [-omega_g ** 2, -2.0 * zeta_g * omega_g]])
     B = np.array([0.0, -1.0])
+    from scipy.linalg import expm   # here, not at the top: a recorded earthquake needs no scipy
     Ad = expm(A * dt)
     Bd = np.linalg.solve(A, (Ad - np.eye(2)) @ B)
     w = rng.standard_normal(n)

@@ -21,6 +21,10 @@ from __future__ import annotations
 
 from .base import P, ParameterSet
 
+#: Most samples of a synthetic record (``duration / dt_gen``): a million take a few seconds to generate. Here,
+#: with the parameters, and not in the model, so that the runner checks it without importing the model.
+MAX_SYNTHETIC_SAMPLES = 1_000_000
+
 _KT = "Kanai 1957 / Tajimi 1960: the firm-ground values usually quoted with the model"
 _JHT = "assumption: Jennings, Housner & Tsai 1968 envelope shape; durations of a moderate event"
 
