@@ -35,10 +35,9 @@ from typing import Iterable
 
 from .. import __version__
 from ..errors import RailFmuError
-from .adapter import package_hash
+from . import FMU_NAMES
+from .sources import package_hash
 
-#: The FMUs railfmu ships, each built from ``fmu_src/<name>.py``.
-FMU_NAMES: tuple[str, ...] = ("Bogie12", "RollerRig", "TrackCurvature", "Earthquake", "TrackIrregularity", "CarBody")
 PACKAGE = "railfmu"
 
 _FROM_RE = re.compile(rf"^(\s*)from\s+{PACKAGE}(?=[\s.])", re.M)
@@ -193,9 +192,27 @@ del _n, _m
 NATIVE_CONFIG = "resources/railfmu_native.json"
 
 
+def _bytecode(name: str, source: bytes) -> tuple[str, bytes]:
+    """The archive name and bytes of the compiled form of the module source ``name`` for this Python.
+
+    A hash-checked ``.pyc`` (PEP 552): Python uses it only while the source's hash matches, whatever the
+    files' times (an FMU's files get the time of their extraction), so a fresh extraction imports its
+    modules without compiling them (about 0.1 s of each process's first load). Another Python version
+    looks for its own file name and compiles the sources as before."""
+    import importlib.util
+    import marshal
+
+    code = compile(source, name, "exec", dont_inherit=True)
+    flags = 0b11                              # hash-based, checked against the source
+    data = (importlib.util.MAGIC_NUMBER + flags.to_bytes(4, "little") + importlib.util.source_hash(source)
+            + marshal.dumps(code))
+    return importlib.util.cache_from_source(name), data
+
+
 def install_native_layer(fmu: Path, module: str, class_name: str) -> None:
-    """Replace the binaries pythonfmu put in ``fmu`` by railfmu's own native layer (all platforms) and
-    record the slave and the build's Python in ``resources/railfmu_native.json``."""
+    """Replace the binaries pythonfmu put in ``fmu`` by railfmu's own native layer (all platforms), record
+    the slave and the build's Python in ``resources/railfmu_native.json`` and add the modules' bytecode for
+    the build's Python (:func:`_bytecode`)."""
     import zipfile
     from xml.etree import ElementTree
 
@@ -212,6 +229,9 @@ def install_native_layer(fmu: Path, module: str, class_name: str) -> None:
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in items:
             z.writestr(info, data)
+        for info, data in items:
+            if info.filename.startswith("resources/") and info.filename.endswith(".py"):
+                z.writestr(*_bytecode(info.filename, data))
         for platform, lib in libs.items():
             z.write(lib, f"binaries/{platform}/{ident}{PLATFORMS[platform][1]}")
         z.writestr(NATIVE_CONFIG, json.dumps(config, indent=1, ensure_ascii=False))
