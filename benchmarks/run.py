@@ -821,8 +821,11 @@ def jit_warm_up() -> dict:
         env["RAILFMU_CACHE_DIR"] = cache
         cold = child(_JIT_CHILD.format(root=str(ROOT)), env)
         warm = child(_JIT_CHILD.format(root=str(ROOT)), env)
+        # the same load with numba's whole compiler set-up first, as numba itself loads a cached function
+        full = child(_JIT_CHILD.format(root=str(ROOT)), dict(env, RAILFMU_FULL_CACHE_LOAD="1"))
     return {"available": cold["available"], "numba_import_s": warm["numba_import_s"],
-            "compile_cold_cache_s": cold["warm_up_s"], "load_warm_cache_s": warm["warm_up_s"]}
+            "compile_cold_cache_s": cold["warm_up_s"], "load_warm_cache_s": warm["warm_up_s"],
+            "load_warm_cache_full_setup_s": full["warm_up_s"]}
 
 
 def steady_throughput(result_s: list[float], workers: int) -> tuple[float, float]:
@@ -1002,6 +1005,8 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
     if j["available"]:
         rows.append(("JIT per process: compile (empty cache) / load (cached)",
                      f"{j['compile_cold_cache_s']:.1f} s / {j['load_warm_cache_s']:.2f} s", "", "-"))
+        rows.append(("  numba's import / the cached load with numba's compiler set-up",
+                     f"{j['numba_import_s']:.2f} s / {j['load_warm_cache_full_setup_s']:.2f} s", "", "-"))
     else:
         rows.append(("compiled kernels", "not available (numba missing or RAILFMU_JIT=0)", "", "-"))
     return rows
