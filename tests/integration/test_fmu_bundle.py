@@ -43,3 +43,53 @@ def test_an_edit_outside_the_bundle_keeps_its_name_and_one_inside_changes_it(tmp
     units.write_text(units.read_text() + "\n# an edit inside the bundle\n")
     c = build_fmu(SRC / "TrackCurvature.py", tmp_path / "c", package_dir=copy)
     assert _bundled(c)[0] != _bundled(a)[0]
+
+
+_IMPORT_SCRIPT = """
+import importlib, importlib.machinery, json, sys
+compiled = []
+real = importlib.machinery.SourceFileLoader.source_to_code
+def source_to_code(self, data, path, *a, **k):
+    compiled.append(path)
+    return real(self, data, path, *a, **k)
+importlib.machinery.SourceFileLoader.source_to_code = source_to_code
+sys.dont_write_bytecode = True
+sys.path.insert(0, sys.argv[1])
+mod = importlib.import_module(sys.argv[2])
+print(json.dumps([p for p in compiled if p.startswith(sys.argv[1])]))
+"""
+
+
+def test_the_fmu_carries_hash_checked_bytecode_that_a_fresh_extraction_uses_and_an_edit_overrides(fmu_dir, tmp_path):
+    """Every module of the bundle comes with its .pyc for the build's Python (PEP 552, checked hash): the
+    slave module imports from a fresh extraction compiling nothing; a source edited after the build is
+    compiled from its text, whatever the files' times."""
+    import importlib.util
+    import json
+    import subprocess
+    import sys
+
+    fmu = fmu_dir / "TrackCurvature.fmu"
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+        z.extractall(tmp_path)
+    sources = [n for n in names if n.startswith("resources/") and n.endswith(".py")]
+    assert sources
+    for n in sources:
+        pyc = importlib.util.cache_from_source(n)
+        assert pyc in names, n
+        flags = int.from_bytes((tmp_path / pyc).read_bytes()[4:8], "little")
+        assert flags == 0b11, (pyc, flags)       # hash-based, checked against the source
+    res = tmp_path / "resources"
+    module = json.loads((res / "railfmu_native.json").read_text())["module"]
+
+    def compiled() -> list[str]:
+        out = subprocess.run([sys.executable, "-c", _IMPORT_SCRIPT, str(res), module], capture_output=True,
+                             text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        return [Path(p).relative_to(res).as_posix() for p in json.loads(out.stdout.strip().splitlines()[-1])]
+
+    assert compiled() == []
+    units = next(res.glob("railfmu_b*/units.py"))
+    units.write_text(units.read_text() + "\nEDITED = True\n")
+    assert compiled() == [units.relative_to(res).as_posix()]
