@@ -379,12 +379,33 @@ class _Instance(_Fmu):
 
 
 def _unpack(name: str, path: Path, dest: Path) -> str:
-    """Unpack FMU ``path`` of instance ``name`` into ``dest``; the folder."""
+    """Unpack FMU ``path`` of instance ``name`` into ``dest``; the folder.
+
+    A railfmu FMU whose slave module this process has imported already (an earlier run, an earlier instance)
+    is unpacked without its bytecode (``__pycache__``), which only its first import uses: about 60 files
+    fewer to write and remove per FMU."""
     from fmpy import extract
+    include = None
+    if _slave_module_loaded(path):
+        include = lambda n: "/__pycache__/" not in n    # noqa: E731
     try:
-        return extract(str(path), unzipdir=str(dest))
+        return extract(str(path), unzipdir=str(dest), include=include)
     except Exception as e:  # fmpy raises plain exceptions for broken archives
         raise ScenarioError(f"FMU instance {name!r}: cannot unpack {path}: {e}") from None
+
+
+def _slave_module_loaded(path: Path) -> bool:
+    """Whether ``path`` is a railfmu FMU whose slave module (named in ``resources/railfmu_native.json``,
+    one name per build) is imported in this process."""
+    import json
+    import sys
+    import zipfile
+    try:
+        with zipfile.ZipFile(path) as z:
+            module = json.loads(z.read("resources/railfmu_native.json")).get("module")
+    except Exception:  # noqa: BLE001 - not a railfmu FMU, or unreadable: unpacked whole (and judged there)
+        return False
+    return isinstance(module, str) and module in sys.modules
 
 
 class Unpacked:

@@ -93,3 +93,28 @@ def test_the_fmu_carries_hash_checked_bytecode_that_a_fresh_extraction_uses_and_
     units = next(res.glob("railfmu_b*/units.py"))
     units.write_text(units.read_text() + "\nEDITED = True\n")
     assert compiled() == [units.relative_to(res).as_posix()]
+
+
+_UNPACK_SCRIPT = """
+import importlib, json, sys
+from pathlib import Path
+from railfmu.cosim.master import _unpack
+fmu, out = Path(sys.argv[1]), Path(sys.argv[2])
+first = Path(_unpack("a", fmu, out / "1"))
+module = json.loads((first / "resources" / "railfmu_native.json").read_text())["module"]
+sys.path.insert(0, str(first / "resources"))
+importlib.import_module(module)
+second = Path(_unpack("b", fmu, out / "2"))
+count = lambda d: sum(1 for p in d.rglob("*.pyc"))
+print(count(first), count(second), (second / "resources" / (module + ".py")).is_file())
+"""
+
+
+def test_a_process_that_imported_an_fmus_slave_unpacks_it_again_without_the_bytecode(fmu_dir, tmp_path):
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", _UNPACK_SCRIPT, str(fmu_dir / "Earthquake.fmu"), str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    first, second, source = out.stdout.split()
+    assert int(first) > 10 and int(second) == 0 and source == "True"
