@@ -26,18 +26,17 @@ ENV = "RAILFMU_SWEEP_PRELOAD"
 
 
 def _warm(model_class) -> None:
+    """Load the kernels an FMU of ``model_class`` calls, and only those: the native step, the outputs (its
+    initialisation) and, for a model with an advance kernel, that kernel (its first doStep, before the native
+    step takes over)."""
     import numpy as np
     m = model_class()
     from ..models.warmup import native_step
     native_step(m)                                  # the FMU's doStep as a C function (made or loaded here)
-    if not getattr(m, "compiled", False):
-        return
     x = m.initial_state()
     u = m.default_inputs()
-    m.rhs(0.0, x, u)
     m.outputs(0.0, x, u)
-    m.rk4_steps(x, u[None, :], 0.0, 1e-4, 1)
-    advance = getattr(m, "advance_samples", None)     # the kernel an FMU's doStep runs
+    advance = getattr(m, "advance_samples", None) if getattr(m, "compiled", False) else None
     if advance is not None:
         advance(x, u, np.array([0.0, 1e-4]), 1e-4, np.empty((1, len(x))), np.empty((1, len(m.OUTPUTS))))
 

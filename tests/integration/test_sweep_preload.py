@@ -26,7 +26,10 @@ for n in slaves:
     for obj in vars(sys.modules[n]).values():
         mc = getattr(obj, "model_class", None) if isinstance(obj, type) else None
         if mc is not None and hasattr(mc, "KERNELS"):
-            compiled.append(all(len(getattr(k, "signatures", [1])) > 0 for k in mc.KERNELS))
+            # the kernels an FMU calls: its outputs (initialisation) and the advance kernel (its first doStep);
+            # the right-hand side and the RK4 loop alone it never calls
+            used = (mc.KERNELS[1], mc.__dict__.get("_advance_kernel"))
+            compiled.append([len(getattr(k, "signatures", [])) > 0 for k in used + mc.KERNELS[::2]])
 print(json.dumps({"slaves": slaves, "compiled": compiled,
                   "bundles": sorted(n for n in sys.modules if n.startswith("railfmu_b") and "." not in n)}))
 """
@@ -47,7 +50,8 @@ def probe(spec: dict) -> dict:
 def test_the_preload_imports_the_slaves_and_loads_the_kernels(fmus, tmp_path):
     got = probe({"dir": str(tmp_path), "fmus": [str(fmus / "Bogie12.fmu"), str(fmus / "TrackCurvature.fmu")]})
     assert [n.split("_")[0] for n in got["slaves"]] == ["Bogie12", "TrackCurvature"]
-    assert got["compiled"] == [True]                 # Bogie12's kernels are loaded; TrackCurvature has none
+    # Bogie12's outputs and advance kernels are loaded, not its rhs and RK4 kernels; TrackCurvature has none
+    assert got["compiled"] == [[True, True, False, False]]
     assert got["bundles"]                            # the bundled railfmu_b<hash> packages
 
 
