@@ -55,6 +55,11 @@ def _switched_off() -> bool:
     return os.environ.get(_ENV_SWITCH, "1").strip().lower() in ("0", "off", "false", "no")
 
 
+def _full_cache_load() -> bool:
+    """``RAILFMU_FULL_CACHE_LOAD`` set to 1 (on, true, yes): numba's own load of cached kernels."""
+    return os.environ.get("RAILFMU_FULL_CACHE_LOAD", "0").strip().lower() in ("1", "on", "true", "yes")
+
+
 def _numba():
     """(the numba module or None if it is missing, disabled or broken; why it is None)."""
     if _switched_off():
@@ -203,8 +208,7 @@ def install_lean_cache_load(nb) -> bool:
 
 
 #: True when railfmu's cached kernels load without numba's compiler set-up (:func:`install_lean_cache_load`).
-LEAN_CACHE_LOAD = install_lean_cache_load(_NB) if HASH_LOCATOR and not os.environ.get("RAILFMU_FULL_CACHE_LOAD") \
-    else False
+LEAN_CACHE_LOAD = install_lean_cache_load(_NB) if HASH_LOCATOR and not _full_cache_load() else False
 
 
 _PYTHON_FORM: dict[int, Callable] = {}

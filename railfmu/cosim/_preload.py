@@ -26,9 +26,10 @@ ENV = "RAILFMU_SWEEP_PRELOAD"
 
 
 def _warm(model_class) -> None:
-    """Load the kernels an FMU of ``model_class`` calls, and only those: the native step, the outputs (its
-    initialisation) and, for a model with an advance kernel, that kernel (its first doStep, before the native
-    step takes over)."""
+    """Load the kernels an FMU of ``model_class`` calls with its default RK4 solver: the native step, the
+    outputs (its initialisation) and, for a model with an advance kernel, that kernel (its first doStep,
+    before the native step takes over). A run with another solver, or one that falls back to stepping
+    interval by interval, loads the right-hand side and RK4 kernels in its worker."""
     import numpy as np
     m = model_class()
     from ..models.warmup import native_step

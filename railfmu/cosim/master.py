@@ -389,7 +389,12 @@ def _unpack(name: str, path: Path, dest: Path) -> str:
     if _slave_module_loaded(path):
         include = lambda n: "/__pycache__/" not in n    # noqa: E731
     try:
-        return extract(str(path), unzipdir=str(dest), include=include)
+        try:
+            return extract(str(path), unzipdir=str(dest), include=include)
+        except TypeError:        # an fmpy without the include filter: the whole archive
+            if include is None:
+                raise
+            return extract(str(path), unzipdir=str(dest))
     except Exception as e:  # fmpy raises plain exceptions for broken archives
         raise ScenarioError(f"FMU instance {name!r}: cannot unpack {path}: {e}") from None
 

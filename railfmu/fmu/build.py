@@ -202,11 +202,14 @@ def _bytecode(name: str, source: bytes) -> tuple[str, bytes]:
     import importlib.util
     import marshal
 
-    code = compile(source, name, "exec", dont_inherit=True)
+    # the plain (not -O) form, named as a normal import looks for it: not by importlib's cache_from_source,
+    # which follows the build's own PYTHONPYCACHEPREFIX and -O
+    code = compile(source, name, "exec", dont_inherit=True, optimize=0)
     flags = 0b11                              # hash-based, checked against the source
     data = (importlib.util.MAGIC_NUMBER + flags.to_bytes(4, "little") + importlib.util.source_hash(source)
             + marshal.dumps(code))
-    return importlib.util.cache_from_source(name), data
+    folder, _, file = name.rpartition("/")
+    return f"{folder}/__pycache__/{file[:-3]}.{sys.implementation.cache_tag}.pyc", data
 
 
 def install_native_layer(fmu: Path, module: str, class_name: str) -> None:
@@ -230,7 +233,8 @@ def install_native_layer(fmu: Path, module: str, class_name: str) -> None:
         for info, data in items:
             z.writestr(info, data)
         for info, data in items:
-            if info.filename.startswith("resources/") and info.filename.endswith(".py"):
+            if info.filename.startswith("resources/") and info.filename.endswith(".py") and \
+                    sys.implementation.cache_tag:
                 z.writestr(*_bytecode(info.filename, data))
         for platform, lib in libs.items():
             z.write(lib, f"binaries/{platform}/{ident}{PLATFORMS[platform][1]}")

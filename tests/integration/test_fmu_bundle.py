@@ -63,9 +63,9 @@ print(json.dumps([p for p in compiled if p.startswith(sys.argv[1])]))
 def test_the_fmu_carries_hash_checked_bytecode_that_a_fresh_extraction_uses_and_an_edit_overrides(fmu_dir, tmp_path):
     """Every module of the bundle comes with its .pyc for the build's Python (PEP 552, checked hash): the
     slave module imports from a fresh extraction compiling nothing; a source edited after the build is
-    compiled from its text, whatever the files' times."""
-    import importlib.util
+    compiled from its text, even with its size and time as before."""
     import json
+    import os
     import subprocess
     import sys
 
@@ -76,7 +76,8 @@ def test_the_fmu_carries_hash_checked_bytecode_that_a_fresh_extraction_uses_and_
     sources = [n for n in names if n.startswith("resources/") and n.endswith(".py")]
     assert sources
     for n in sources:
-        pyc = importlib.util.cache_from_source(n)
+        folder, _, file = n.rpartition("/")
+        pyc = f"{folder}/__pycache__/{file[:-3]}.{sys.implementation.cache_tag}.pyc"
         assert pyc in names, n
         flags = int.from_bytes((tmp_path / pyc).read_bytes()[4:8], "little")
         assert flags == 0b11, (pyc, flags)       # hash-based, checked against the source
@@ -91,7 +92,11 @@ def test_the_fmu_carries_hash_checked_bytecode_that_a_fresh_extraction_uses_and_
 
     assert compiled() == []
     units = next(res.glob("railfmu_b*/units.py"))
-    units.write_text(units.read_text() + "\nEDITED = True\n")
+    before = units.stat()
+    text = units.read_text()
+    assert "9.81" in text
+    units.write_text(text.replace("9.81", "9.82", 1))        # same size
+    os.utime(units, ns=(before.st_atime_ns, before.st_mtime_ns))  # and time: only the hash tells
     assert compiled() == [units.relative_to(res).as_posix()]
 
 

@@ -48,7 +48,9 @@ def probe(spec: dict) -> dict:
 
 
 def test_the_preload_imports_the_slaves_and_loads_the_kernels(fmus, tmp_path):
-    got = probe({"dir": str(tmp_path), "fmus": [str(fmus / "Bogie12.fmu"), str(fmus / "TrackCurvature.fmu")]})
+    spec = {"dir": str(tmp_path), "fmus": [str(fmus / "Bogie12.fmu"), str(fmus / "TrackCurvature.fmu")]}
+    probe(spec)        # fills the cache if these kernels were never compiled (compiling the native step
+    got = probe(spec)  # compiles the RK4 kernel it calls; a load from the cache loads only what is called)
     assert [n.split("_")[0] for n in got["slaves"]] == ["Bogie12", "TrackCurvature"]
     # Bogie12's outputs and advance kernels are loaded, not its rhs and RK4 kernels; TrackCurvature has none
     assert got["compiled"] == [[True, True, False, False]]

@@ -370,7 +370,8 @@ def test_cached_kernels_load_without_the_compiler_set_up_and_give_the_same_numbe
     tested = ".".join(numba.__version__.split(".")[:2]) in railfmu_jit.TESTED_NUMBA
 
     def run(**env):
-        out = subprocess.run([sys.executable, "-c", _CACHED_LOAD_SCRIPT], env=dict(os.environ, **env),
+        base = {k: v for k, v in os.environ.items() if k != "RAILFMU_FULL_CACHE_LOAD"}
+        out = subprocess.run([sys.executable, "-c", _CACHED_LOAD_SCRIPT], env=dict(base, **env),
                              capture_output=True, text=True, timeout=600)
         assert out.returncode == 0, out.stderr
         return out.stdout.strip().splitlines()
