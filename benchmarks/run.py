@@ -838,9 +838,16 @@ def steady_throughput(result_s: list[float], workers: int) -> tuple[float, float
     return (len(t) - workers) / (t[-1] - t[workers - 1]), t[workers - 1]
 
 
-def sweep_scaling(path: Path, fmu_dir: Path) -> dict:
-    r1 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=1, fmu_dir=str(fmu_dir)))
-    r2 = child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=2, fmu_dir=str(fmu_dir)))
+def sweep_scaling(path: Path, fmu_dir: Path, repeats: int = 1) -> dict:
+    """The sweep with 1 and with 2 workers, each in a fresh process, alternating, ``repeats`` times: the
+    fastest of each (a run slowed by the machine's other work would make the efficiency too high or too
+    low), with every wall time kept."""
+    ones, twos = [], []
+    for _ in range(repeats):
+        ones.append(child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=1, fmu_dir=str(fmu_dir))))
+        twos.append(child(_SWEEP_CHILD.format(root=str(ROOT), path=str(path), workers=2, fmu_dir=str(fmu_dir))))
+    r1 = min(ones, key=lambda r: r["wall_s"])
+    r2 = min(twos, key=lambda r: r["wall_s"])
     x1, first1 = steady_throughput(r1["result_s"], 1)
     x2, first2 = steady_throughput(r2["result_s"], 2)
     return {"runs": r1["runs"], "t1_s": r1["wall_s"], "t2_s": r2["wall_s"],
@@ -848,7 +855,8 @@ def sweep_scaling(path: Path, fmu_dir: Path) -> dict:
             "efficiency": r1["wall_s"] / (2.0 * r2["wall_s"]),
             "steady_runs_per_s_1": x1, "steady_runs_per_s_2": x2, "steady_efficiency": x2 / (2.0 * x1),
             "first_results_s_1": first1, "first_results_s_2": first2,
-            "result_s_1": r1["result_s"], "result_s_2": r2["result_s"]}
+            "result_s_1": r1["result_s"], "result_s_2": r2["result_s"],
+            "t1_all_s": [r["wall_s"] for r in ones], "t2_all_s": [r["wall_s"] for r in twos]}
 
 
 def memory(path: Path, fmu_dir: Path) -> dict:
@@ -982,7 +990,7 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
     s = r["sweep"]
     rows.append((f"sweep of {s['runs']} runs, 1 worker / 2 workers",
                  f"{s['runs_per_s_1']:.2f} / {s['runs_per_s_2']:.2f} runs/s", "", "-"))
-    rows.append(("sweep 2-worker efficiency t1/(2 t2)", f"{100 * s['efficiency']:.0f} %",
+    rows.append(("sweep 2-worker efficiency t1/(2 t2)", f"{100 * s['efficiency']:.0f} %" + _spread(s),
                  f">= {100 * TARGET_EFFICIENCY:g} %", ok(s["efficiency"] >= TARGET_EFFICIENCY)))
     rows.append(("  steady state, after each worker's first result: 2 workers / 2 x 1",
                  f"{100 * s['steady_efficiency']:.0f} % ({s['steady_runs_per_s_2']:.2f} / "
@@ -992,7 +1000,7 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
     s = r.get("sweep_long")
     if s:
         rows.append((f"  the same {s['runs']} runs ten times as long: efficiency t1/(2 t2) (1 / 2 workers)",
-                     f"{100 * s['efficiency']:.0f} % ({s['t1_s']:.1f} s / {s['t2_s']:.1f} s)", "", "-"))
+                     f"{100 * s['efficiency']:.0f} % ({s['t1_s']:.1f} s / {s['t2_s']:.1f} s)" + _spread(s), "", "-"))
     m = r["memory"]
     rows.append(("peak RSS, three-FMU run (earthquake_curve)", f"{m['three_fmu_run_peak_rss_mb']:.0f} MB", "", "-"))
     rows.append((f"peak RSS, {m['sweep_runs']}-run sweep, parent + 2 workers",
@@ -1010,6 +1018,14 @@ def rows_of(r: dict) -> list[tuple[str, str, str, str]]:
     else:
         rows.append(("compiled kernels", "not available (numba missing or RAILFMU_JIT=0)", "", "-"))
     return rows
+
+
+def _spread(s: dict) -> str:
+    """`` (fastest of n; t1 a-b s, t2 c-d s)`` when the sweep was repeated, else nothing."""
+    t1, t2 = s.get("t1_all_s", []), s.get("t2_all_s", [])
+    if len(t1) < 2:
+        return ""
+    return f" (fastest of {len(t1)}: t1 {min(t1):.2f}-{max(t1):.2f} s, t2 {min(t2):.2f}-{max(t2):.2f} s)"
 
 
 def table(rows) -> str:
@@ -1089,8 +1105,8 @@ def main(argv=None) -> int:
         res["fmpy_floor"] = fmpy_floor()
         res["native_call_costs"] = native_call_costs(fmu_dir)
         print("  sweep scaling ...", file=sys.stderr)
-        res["sweep"] = sweep_scaling(scen["sweep_speed"], fmu_dir)
-        res["sweep_long"] = sweep_scaling(scen["sweep_long"], fmu_dir)
+        res["sweep"] = sweep_scaling(scen["sweep_speed"], fmu_dir, size["repeats"])
+        res["sweep_long"] = sweep_scaling(scen["sweep_long"], fmu_dir, size["repeats"])
         print("  memory ...", file=sys.stderr)
         res["memory"] = memory(scen["sweep_memory"], fmu_dir)
         res["benchmark_wall_s"] = time.perf_counter() - t_all
