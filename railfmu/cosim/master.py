@@ -974,9 +974,6 @@ def _c_loop():
     return _LOOP[0]
 
 
-_LOOP_CALLS = {1: "fmi2GetReal", 2: "fmi2SetReal", 3: "fmi2DoStep"}
-
-
 def step(sc: Scenario, insts: Mapping[str, _Instance], b: Binding, p: _Plan,
          progress: Callable[[int, int], None] | None = None,
          should_stop: Callable[[], bool] | None = None, keep_on_stop: bool = False) -> tuple[np.ndarray, dict]:
