@@ -686,10 +686,9 @@ def fmpy_floor(n: int = 20000) -> dict:
     keeps its ctypes functions in ``FMU2Slave._functions``)."""
     import ctypes
     from fmpy.fmi2 import FMU2Slave
-    from railfmu.fmu.binaries import host_program
+    from railfmu.fmu.binaries import host_library_name, host_program
     lib = ctypes.CDLL(str(host_program(ROOT / "benchmarks" / "native" / "noop_fmi2.c", "bench-noop",
-                                       "noop_fmi2" + (".dylib" if sys.platform == "darwin" else ".so"),
-                                       shared=True)))
+                                       host_library_name("noop_fmi2"), shared=True)))
     s = FMU2Slave.__new__(FMU2Slave)   # no FMU: only the call path fmpy puts in front of a C function
     s.component, s.fmiCallLogger, s._functions = None, None, {}
     for name, args in (("fmi2DoStep", [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]),

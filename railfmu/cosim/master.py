@@ -958,11 +958,9 @@ def _c_loop():
     if not _LOOP:
         fn = None
         try:
-            import sys
-            from ..fmu.binaries import SOURCE, host_program
-            ext = ".dll" if sys.platform == "win32" else ".dylib" if sys.platform == "darwin" else ".so"
+            from ..fmu.binaries import SOURCE, host_library_name, host_program
             lib = ctypes.CDLL(str(host_program(SOURCE.parent / "runner_loop.c", "runner-loop",
-                                               "railfmu_runner_loop" + ext, shared=True)))
+                                               host_library_name("railfmu_runner_loop"), shared=True)))
             fn = lib.rf_steps
             L = ctypes.c_long
             fn.argtypes = [ctypes.POINTER(_LoopInst), L, ctypes.c_void_p, ctypes.c_int, ctypes.c_int,

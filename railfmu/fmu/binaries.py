@@ -237,6 +237,12 @@ def doctor_host() -> Path:
     return host_program(DOCTOR_SOURCE, "doctor", name, flags)
 
 
+def host_library_name(stem: str) -> str:
+    """The file name of a shared library ``stem`` for this machine (``.dll``, ``.dylib`` or ``.so``), for
+    :func:`host_program` with ``shared``."""
+    return stem + (".dll" if sys.platform == "win32" else ".dylib" if sys.platform == "darwin" else ".so")
+
+
 def host_program(source: Path, tag: str, name: str, flags: list[str] | None = None, shared: bool = False) -> Path:
     """A program (or, ``shared``, a library) for this machine compiled from ``source`` with the FMI 2.0 headers
     and ``native/fmi2_api.h``, once per source hash, and cached as ``<cache>/<tag>-<hash>/<name>`` (the doctor
@@ -265,6 +271,5 @@ def native_libraries() -> dict[str, Path]:
     return {p: native_library(p) for p in PLATFORMS}
 
 
-__all__ = ["PLATFORMS", "SOURCE", "adhoc_sign", "cache_dir", "doctor_host", "fat_macho", "host_program",
-           "native_libraries", "native_library",
-           "python_record"]
+__all__ = ["PLATFORMS", "SOURCE", "adhoc_sign", "cache_dir", "doctor_host", "fat_macho", "host_library_name",
+           "host_program", "native_libraries", "native_library", "python_record"]
