@@ -42,6 +42,8 @@ from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
+from .switches import env_switch
+
 _ENV_SWITCH = "RAILFMU_JIT"
 _ENV_CACHE = "RAILFMU_CACHE_DIR"
 #: numba versions (major.minor) whose internal cache API the source-hash locator was tested with.
@@ -52,12 +54,12 @@ _PKG_DIR = Path(__file__).resolve().parent
 
 
 def _switched_off() -> bool:
-    return os.environ.get(_ENV_SWITCH, "1").strip().lower() in ("0", "off", "false", "no")
+    return not env_switch(_ENV_SWITCH, True)
 
 
 def _full_cache_load() -> bool:
-    """``RAILFMU_FULL_CACHE_LOAD`` set to 1 (on, true, yes): numba's own load of cached kernels."""
-    return os.environ.get("RAILFMU_FULL_CACHE_LOAD", "0").strip().lower() in ("1", "on", "true", "yes")
+    """``RAILFMU_FULL_CACHE_LOAD`` on: numba's own load of cached kernels."""
+    return env_switch("RAILFMU_FULL_CACHE_LOAD", False)
 
 
 def _numba():

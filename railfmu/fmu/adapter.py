@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
 from enum import IntEnum
 from pathlib import Path
@@ -52,6 +51,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 from .. import __version__
 from ..errors import RailFmuError
 from ..integrate import RK4, ModelRhs, Scipy
+from ..switches import env_switch
 from .sources import package_hash
 from .spec import SOLVERS, Kind, VarSpec, build_specs, resolve_parameter_set
 
@@ -706,7 +706,7 @@ class ModelSlave(Fmi2Slave):
         where the model has no native step, or with ``RAILFMU_NATIVE_STEP=0`` in the environment.
         """
         if self._mode is not Mode.STEP or self._error or self._tunable_dirty or \
-                os.environ.get("RAILFMU_NATIVE_STEP", "1").strip().lower() in ("0", "off", "false", "no"):
+                not env_switch("RAILFMU_NATIVE_STEP", True):
             return None
         make = getattr(self.model, "native_step", None)
         if make is None or (self._nx and type(self._integrator) is not RK4):
