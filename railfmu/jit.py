@@ -165,7 +165,8 @@ HASH_LOCATOR = install_hash_locator(_NB) if _NB is not None else False
 
 
 def install_lean_cache_load(nb) -> bool:
-    """Load railfmu's cached kernels without numba's compiler set-up (about 0.3 s of every process's start).
+    """Load railfmu's cached kernels without numba's compiler set-up (0.13-0.16 s of a process's start,
+    benchmarks/README.md).
 
     Before it loads a cached function numba refreshes its target context: it imports and registers every
     implementation it could compile (``numba.np``, ``numba.cpython``, ``numba.typed``, ...), which a

@@ -197,8 +197,9 @@ def _bytecode(name: str, source: bytes) -> tuple[str, bytes]:
 
     A hash-checked ``.pyc`` (PEP 552): Python uses it only while the source's hash matches, whatever the
     files' times (an FMU's files get the time of their extraction), so a fresh extraction imports its
-    modules without compiling them (50-80 ms of a fresh process's run of Bogie12 and TrackCurvature). Another Python version
-    looks for its own file name and compiles the sources as before."""
+    modules without compiling them (benchmarks/profile_start.py: 68 ms of a fresh process's first run of
+    Bogie12 and TrackCurvature). Another Python version looks for its own file name and compiles the sources
+    as before."""
     import importlib.util
     import marshal
 
