@@ -495,6 +495,10 @@ def parse_scenario(raw: Mapping[str, Any], path: Path | None = None) -> Scenario
         raise ScenarioError(f"{w}: scenario.step = {step!r} s is longer than the run (stop - start = "
                             f"{stop - start!r} s); give a step of at most {stop - start!r} s that divides it")
     n = (stop - start) / step
+    if not math.isfinite(n):
+        raise ScenarioError(f"{w}: (stop - start)/step = {n!r} communication steps (start = {start!r} s, stop = "
+                            f"{stop!r} s, step = {step!r} s) is more than any run can take; give a shorter run "
+                            f"or a longer step")
     if abs(n - round(n)) > 1e-6 * max(1.0, n):
         raise ScenarioError(f"{w}: (stop - start)/step = {n:.6g} is not a whole number of communication steps; "
                             f"choose stop or step so that it is")

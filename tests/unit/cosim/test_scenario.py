@@ -52,6 +52,9 @@ def test_grid_is_cartesian_and_reduced():
     ({"scenario": {"stop": 1.0, "step": 0.003}},
      "scenario: (stop - start)/step = 333.333 is not a whole number of communication steps; choose stop or "
      "step so that it is"),
+    ({"scenario": {"start": -1.797693134862316e+306, "stop": 1.0, "step": 0.01}},
+     "scenario: (stop - start)/step = inf communication steps (start = -1.797693134862316e+306 s, stop = 1.0 s, "
+     "step = 0.01 s) is more than any run can take; give a shorter run or a longer step"),
     ({"scenario": {"stop": 1.0, "step": 0.01, "algorithm": "newton"}},
      "scenario: scenario.algorithm = 'newton'; choose one of gauss-seidel, jacobi"),
     ({"fmus": {"bogie": {"fmu": "Bogie13"}}},
