@@ -100,7 +100,7 @@ def rows(out: Path) -> list[dict]:
 
 
 def test_a_killed_worker_fails_its_run_and_the_sweep_goes_on(fmus, tmp_path):
-    p = sweep_file(tmp_path, stop=30.0)                   # runs of about 1.5 s: the kill lands inside one
+    p = sweep_file(tmp_path, stop=300.0)                  # runs of about 1.5 s: the kill lands inside one
     out = tmp_path / "out"
     proc = start(p, out, "--workers", "2")
     try:

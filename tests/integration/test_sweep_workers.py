@@ -54,7 +54,7 @@ def test_two_workers_run_six_points_and_a_killed_one_is_replaced(fmus, tmp_path)
     assert [x["status"] for x in rows(sw)] == ["ok"] * 6
     assert len(seen) == 2, seen                            # the same two processes ran all six runs
 
-    p = sweep_file(tmp_path, stop=30.0)                    # runs of about 1.5 s: the kill lands inside one
+    p = sweep_file(tmp_path, stop=300.0)                   # runs of about 1.5 s: the kill lands inside one
     out = tmp_path / "out2"
     proc = start(p, out, "--workers", "2")
     seen = set()
