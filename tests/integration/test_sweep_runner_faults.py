@@ -138,7 +138,7 @@ def test_a_killed_worker_fails_its_run_and_the_sweep_goes_on(fmus, tmp_path):
 
 @pytest.mark.parametrize("how", ["SIGTERM", "Ctrl-C", "SIGTERM-in-process"])
 def test_a_signal_stops_the_sweep_keeps_what_finished_and_resume_completes_it(fmus, tmp_path, how):
-    p = sweep_file(tmp_path, stop=4.0)
+    p = sweep_file(tmp_path, stop=40.0)                   # runs of about 0.2 s: the signal comes before the last
     out = tmp_path / "out"
     sw = out / "fig4a_kpx"
     workers = "1" if how.endswith("in-process") else "2"
@@ -178,7 +178,7 @@ def test_a_signal_stops_the_sweep_keeps_what_finished_and_resume_completes_it(fm
 
 
 def test_a_second_sweep_into_the_same_folder_is_refused(fmus, tmp_path, capsys):
-    p = sweep_file(tmp_path, stop=4.0)
+    p = sweep_file(tmp_path, stop=40.0)                   # runs of about 0.2 s: the first sweep is still running
     out = tmp_path / "out"
     proc = start(p, out, "--workers", "2")
     try:
